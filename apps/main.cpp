@@ -1,0 +1,30 @@
+// drn: dynamic radar networks of UAVs, from raw FMCW beat signals. Thin over the libraries.
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "commands.hpp"
+#include "drn/data/errors.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"drn: FMCW MIMO radar processing, tracking and planning for dynamic radar networks of UAVs"};
+  app.require_subcommand(1);
+  drn::cli::register_info(app);
+  drn::cli::register_convert(app);
+  drn::cli::register_synth(app);
+  drn::cli::register_process(app);
+  drn::cli::register_demo(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;  // usage errors are bad input
+  } catch (const drn::InputError& e) {
+    std::cerr << "drn: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "drn: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
