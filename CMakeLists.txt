@@ -46,7 +46,8 @@ if(DRN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(DRN_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+# Benchmarks are meaningful on Release builds only; other build types skip them.
+if(DRN_BUILD_BENCH AND CMAKE_BUILD_TYPE STREQUAL "Release")
   add_subdirectory(bench)
 endif()
 
