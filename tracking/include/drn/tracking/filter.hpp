@@ -1,0 +1,148 @@
+#pragma once
+// The state-filter interface shared by the EKF and the UKF. Health is reported as values: no method
+// on the per-step path throws. A measurement update is committed only if the measurement is valid, the
+// geometry is not degenerate, the innovation covariance is positive definite and the updated state
+// covariance is finite, symmetric and positive definite; otherwise the state is left exactly as it was
+// and the reason is returned and counted.
+#include <cstdint>
+#include <memory>
+
+#include "drn/tracking/motion_models.hpp"
+#include "drn/tracking/radar_measurement.hpp"
+#include "drn/tracking/state.hpp"
+
+namespace drn::tracking {
+
+enum class UpdateStatus : std::uint8_t {
+  kApplied = 0,
+  kNotInitialized,        ///< initialize() was never called
+  kInvalidMeasurement,    ///< check_measurement() failed (NaN/inf value, variance <= 0, ...)
+  kDegenerateGeometry,    ///< a requested component is not differentiable at the state
+  kOutOfOrder,            ///< measurement older than the filter time (use the Tracker's re-filter)
+  kNotPositiveDefinite,   ///< innovation or updated covariance not SPD / not finite
+};
+const char* to_string(UpdateStatus s);
+
+/// Fault bits of the most recent operation (0 = healthy).
+enum FilterFault : std::uint32_t {
+  kFaultNone = 0,
+  kFaultInvalidMeasurement = 1u << 0,
+  kFaultDegenerateGeometry = 1u << 1,
+  kFaultInnovationNotSpd = 1u << 2,
+  kFaultCovarianceNotSpd = 1u << 3,
+  kFaultPredictionNotSpd = 1u << 4,
+  kFaultOutOfOrder = 1u << 5,
+};
+
+/// Counters since construction (replays by the Tracker count again: they are filter operations).
+struct FilterHealth {
+  std::uint64_t predictions = 0;
+  std::uint64_t updates_applied = 0;
+  std::uint64_t rejected_invalid = 0;      ///< NaN/inf values, non-positive variances, bad masks
+  std::uint64_t rejected_degenerate = 0;
+  std::uint64_t rejected_not_spd = 0;      ///< updates refused because a covariance broke
+  std::uint64_t rejected_out_of_order = 0;
+  std::uint64_t prediction_faults = 0;     ///< predictions refused (state kept) because P broke
+  std::uint32_t last_fault_bits = kFaultNone;
+};
+
+/// Innovation of a measurement at the current state: nu = z - h (angles wrapped), S, and the squared
+/// Mahalanobis distance nu^T S^-1 nu (for gating).
+struct Innovation {
+  MeasurementVector nu;
+  MeasurementMatrix S;
+  double mahalanobis2 = 0.0;
+  int dim = 0;
+};
+
+/// True if P is finite, symmetric to round-off and has a Cholesky factor (positive definite).
+bool is_symmetric_positive_definite(const StateMatrix& P);
+
+class StateFilter {
+ public:
+  explicit StateFilter(std::unique_ptr<MotionModel> motion);
+  StateFilter(const StateFilter& other);
+  StateFilter& operator=(const StateFilter& other);
+  virtual ~StateFilter() = default;
+  virtual std::unique_ptr<StateFilter> clone() const = 0;
+  virtual const char* name() const = 0;
+
+  /// Sets the state (mean, covariance, time). Returns false (and changes nothing) if x is not finite or
+  /// P is not SPD.
+  bool initialize(const StateVector& x, const StateMatrix& P, double time_s);
+  bool initialized() const { return initialized_; }
+
+  /// Predicts to to_time_s (>= time_s(); an earlier time is a no-op returning false). The same linear
+  /// prediction F P F^T + Q serves both filters (the motion models are linear, where the unscented
+  /// transform is exact). Returns false, keeping the state, if the predicted covariance is not SPD.
+  bool predict(double to_time_s);
+
+  /// Validates z, predicts to z.time_s if it is later than the filter time, then updates.
+  /// z.time_s earlier than the filter time (by more than 1 us) is refused with kOutOfOrder.
+  UpdateStatus update(const RadarMeasurement& z);
+
+  /// Innovation of z against the current state (no time check, no change). Not kApplied on failure.
+  UpdateStatus innovation(const RadarMeasurement& z, Innovation& out) const;
+
+  const StateVector& state() const { return x_; }
+  const StateMatrix& covariance() const { return P_; }
+  double time_s() const { return time_s_; }
+  const FilterHealth& health() const { return health_; }
+  const MotionModel& motion_model() const { return *motion_; }
+
+ protected:
+  /// Filter-specific innovation and gain at the current state; called with a validated z.
+  /// On kApplied, fills out (nu, S) and the proposed x_new, P_new (not yet checked).
+  virtual UpdateStatus compute_update(const RadarMeasurement& z, Innovation& out, StateVector* x_new,
+                                      StateMatrix* P_new) const = 0;
+
+ private:
+  std::unique_ptr<MotionModel> motion_;
+  StateVector x_ = StateVector::Zero();
+  StateMatrix P_ = StateMatrix::Identity();
+  double time_s_ = 0.0;
+  bool initialized_ = false;
+  FilterHealth health_;
+};
+
+/// Extended Kalman filter: linearised measurement update in Joseph form,
+///   K = P H^T S^-1, x+ = x + K nu, P+ = (I - K H) P (I - K H)^T + K R K^T, symmetrised.
+class ExtendedKalmanFilter final : public StateFilter {
+ public:
+  using StateFilter::StateFilter;
+  std::unique_ptr<StateFilter> clone() const override;
+  const char* name() const override { return "ekf"; }
+
+ protected:
+  UpdateStatus compute_update(const RadarMeasurement& z, Innovation& out, StateVector* x_new,
+                              StateMatrix* P_new) const override;
+};
+
+/// Scaled unscented transform parameters (Van der Merwe). Defaults alpha = 1, beta = 2, kappa = 0:
+/// sigma points at +-sqrt(6) sigma, all weights of the mean non-negative (W0 = 0).
+struct UnscentedParameters {
+  double alpha = 1.0;
+  double beta = 2.0;
+  double kappa = 0.0;
+};
+
+/// Unscented Kalman filter: measurement update through 2n+1 sigma points of the current (x, P); angle
+/// components averaged as wrapped deviations from the central point. P+ = P - K S K^T, symmetrised.
+class UnscentedKalmanFilter final : public StateFilter {
+ public:
+  explicit UnscentedKalmanFilter(std::unique_ptr<MotionModel> motion, UnscentedParameters params = {});
+  std::unique_ptr<StateFilter> clone() const override;
+  const char* name() const override { return "ukf"; }
+
+ protected:
+  UpdateStatus compute_update(const RadarMeasurement& z, Innovation& out, StateVector* x_new,
+                              StateMatrix* P_new) const override;
+
+ private:
+  UnscentedParameters params_;
+};
+
+enum class FilterKind { kEkf, kUkf };
+std::unique_ptr<StateFilter> make_filter(FilterKind kind, std::unique_ptr<MotionModel> motion);
+
+}  // namespace drn::tracking

@@ -1,0 +1,159 @@
+#pragma once
+// One UAV's target tracker: a single target, fed with its own radar's detections and the ones its
+// neighbours relay (late by some slots), in any arrival order.
+//
+// Per step: measurements are grouped into frames (same sensor, same time); each frame is gated by the
+// squared Mahalanobis distance of its detections against the track (chi-square quantile at
+// gate_probability for the detection's dimension), the nearest gated one updates the track, the others
+// are counted as false alarms. Track life: none -> tentative (initiated from the first detections) ->
+// confirmed (after confirm_hits associated frames) -> lost (no associated detection for lost_after_s,
+// or the position uncertainty above max_position_sigma_m) -> re-initiated from fresh detections.
+//
+// Delayed measurements: the tracker keeps a short history, a checkpoint (time, state, covariance,
+// track bookkeeping) at the end of every step for the last history_s seconds, and the measurements it
+// accepted since the oldest checkpoint. A measurement older than the filter time rolls the filter back
+// to the latest checkpoint not after it and re-filters forward through the stored measurements and the
+// new ones, in time order. We re-filter rather than use an out-of-sequence update (Bar-Shalom's A1/B1)
+// because re-filtering is exact for any lag and any number and order of late measurements (the result
+// equals that of a filter that got everything in time order, which the tests check), it works
+// unchanged for the UKF and for nonlinear measurements, and its cost is small here: with a hop limit of
+// a few slots the history holds a few dozen measurements. The OOSM formulas are single-lag, EKF-only
+// approximations that would save little at this size.
+//
+// Invalid measurements (NaN/inf values, non-positive variances, ...) are rejected at add() and counted;
+// they never reach the filter. Nothing here throws after construction.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "drn/tracking/filter.hpp"
+#include "drn/tracking/motion_models.hpp"
+#include "drn/tracking/radar_measurement.hpp"
+
+namespace drn::tracking {
+
+enum class DelayPolicy {
+  kRefilter,        ///< apply a late measurement at its own time (roll back and re-filter)
+  kApplyAsCurrent,  ///< baseline for comparison only: treat a late measurement as taken now
+  kDiscard,         ///< drop late measurements
+};
+
+struct TrackerConfig {
+  FilterKind filter = FilterKind::kEkf;
+  MotionModelKind motion = MotionModelKind::kNearlyConstantVelocity;
+  double motion_noise = 0.5;        ///< q (m^2/s^3) for NCV, sigma (m/s per sqrt(s)) for random walk
+  double gate_probability = 0.999;  ///< chi-square gate probability of the true detection
+  DelayPolicy delay_policy = DelayPolicy::kRefilter;
+  double history_s = 5.0;           ///< oldest measurement age that is still applied at its own time
+  int max_checkpoints = 128;        ///< capacity of the checkpoint history (steps)
+  int max_history_measurements = 2048;  ///< capacity of the stored accepted measurements
+  int max_pending_measurements = 4096;  ///< capacity of the queue between add() and step()
+  double init_window_s = 1.0;       ///< detections combined for an initiation are at most this far apart
+  double init_speed_sigma_mps = 5.0;  ///< prior std of each velocity component at initiation
+  double init_altitude_hint_m = 20.0;  ///< picks the mirror root of a coplanar multilateration
+  int confirm_hits = 3;             ///< associated frames (including the initiating ones) to confirm
+  double tentative_timeout_s = 3.0; ///< a tentative track without an update for this long is dropped
+  double lost_after_s = 15.0;       ///< a confirmed track without an update for this long is lost
+  double max_position_sigma_m = 150.0;  ///< sqrt(trace P_pos) above this: track lost
+
+  /// Empty if valid, else a sentence naming the first bad field, its value and what is expected.
+  std::string check() const;
+};
+
+enum class TrackStatus : std::uint8_t { kNone, kTentative, kConfirmed, kLost };
+const char* to_string(TrackStatus s);
+
+struct TrackEstimate {
+  TrackStatus status = TrackStatus::kNone;
+  double time_s = 0.0;                         ///< time of x and P
+  StateVector x = StateVector::Zero();         ///< [p; v] ENU (m, m/s); meaningful unless kNone
+  StateMatrix P = StateMatrix::Identity();
+  double last_update_s = 0.0;                  ///< time of the last associated measurement
+  std::uint64_t track_id = 0;                  ///< increments at every (re-)initiation
+};
+
+struct TrackerCounters {
+  std::uint64_t received = 0;              ///< measurements given to add()
+  std::uint64_t rejected_invalid = 0;      ///< refused at add(): check_measurement() failed
+  std::uint64_t rejected_too_old = 0;      ///< older than the history (or than the track)
+  std::uint64_t rejected_overflow = 0;     ///< queue or history full
+  std::uint64_t deferred = 0;              ///< step-measurement pairs held back: time beyond the step time
+  std::uint64_t associated = 0;            ///< updates applied from associated detections
+  std::uint64_t false_alarms = 0;          ///< detections of an associated frame left unused, or outside the gate
+  std::uint64_t filter_refused = 0;        ///< associated but the filter refused the update
+  std::uint64_t delayed_applied = 0;       ///< measurements that arrived late and were applied at their time
+  std::uint64_t refilters = 0;             ///< roll-backs performed
+  std::uint64_t initiations = 0;
+  std::uint64_t tentative_dropped = 0;
+  std::uint64_t losses = 0;
+};
+
+class Tracker {
+ public:
+  /// Throws std::invalid_argument with config.check()'s message if the configuration is invalid.
+  explicit Tracker(const TrackerConfig& config);
+
+  /// Queues measurements for the next step (own or relayed, any order). Invalid ones are counted and
+  /// dropped here.
+  void add(const RadarMeasurement& z);
+  void add(std::span<const RadarMeasurement> zs);
+
+  /// Processes the queued measurements with time <= now_s and predicts the track to now_s. Steps must
+  /// have non-decreasing now_s (an earlier now_s is treated as the last one).
+  const TrackEstimate& step(double now_s);
+
+  const TrackEstimate& estimate() const { return estimate_; }
+  const TrackerCounters& counters() const { return counters_; }
+  const TrackerConfig& config() const { return config_; }
+  /// The filter (meaningful while a track exists).
+  const StateFilter& filter() const { return *filter_; }
+
+ private:
+  struct Bookkeeping {
+    TrackStatus status = TrackStatus::kNone;
+    int hits = 0;
+    double last_update_s = 0.0;
+  };
+  struct Checkpoint {
+    double time_s = 0.0;
+    StateVector x;
+    StateMatrix P;
+    Bookkeeping book;
+  };
+  struct Entry {
+    RadarMeasurement z;
+    std::uint64_t order = 0;     ///< arrival order, for a deterministic sort
+    bool preassociated = false;  ///< accepted before: re-applied in a replay without gating
+    bool late = false;           ///< older than the filter time when it arrived
+  };
+
+  void process_active(double now_s);
+  void replay(std::size_t checkpoint_index, double now_s);
+  void process_frame(std::span<const Entry> frame);
+  void close_step(double t_s);
+  void try_initiate(double now_s);
+  void drop_track();
+  void trim_history(double now_s);
+  void refresh_estimate();
+  double gate_threshold(int dim) const { return gate_[static_cast<std::size_t>(dim)]; }
+
+  TrackerConfig config_;
+  std::unique_ptr<StateFilter> filter_;
+  Bookkeeping book_;
+  std::vector<Entry> pending_;      ///< added, not yet processed
+  std::vector<Entry> incoming_;     ///< this step's measurements (scratch)
+  std::vector<Entry> history_;      ///< accepted (associated) measurements, time-sorted
+  std::vector<Entry> merged_;       ///< replay scratch
+  std::vector<Entry> init_buffer_;  ///< candidates for initiation, time-sorted
+  std::vector<Checkpoint> checkpoints_;
+  std::vector<double> replay_times_;  ///< replay scratch
+  std::array<double, kMaxMeasurementDim + 1> gate_{};
+  TrackEstimate estimate_;
+  TrackerCounters counters_;
+  std::uint64_t next_order_ = 0;
+  double last_step_s_ = -1e300;
+};
+
+}  // namespace drn::tracking

@@ -1,0 +1,460 @@
+#include "drn/tracking/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+
+#include "drn/tracking/chi_square.hpp"
+#include "drn/tracking/initiation.hpp"
+#include "drn/tracking/measurement_models.hpp"
+
+namespace drn::tracking {
+
+namespace {
+constexpr double kTimeEps_s = 1e-9;
+
+bool entry_less(const RadarMeasurement& a, std::uint64_t oa, const RadarMeasurement& b, std::uint64_t ob) {
+  if (a.time_s != b.time_s) return a.time_s < b.time_s;
+  if (a.sensor_id != b.sensor_id) return a.sensor_id < b.sensor_id;
+  return oa < ob;
+}
+
+// Cap on the combinations of per-sensor detections tried for a multi-sensor initiation.
+constexpr std::size_t kMaxInitCombinations = 256;
+// Cap on the single-measurement (range + bearing) candidates tried for an initiation.
+constexpr std::size_t kMaxInitCandidates = 64;
+}  // namespace
+
+std::string TrackerConfig::check() const {
+  std::ostringstream os;
+  auto bad = [&](const char* key, double v, const char* expected) {
+    os << "tracker config: " << key << " = " << v << ", expected " << expected;
+  };
+  if (!(motion_noise >= 0.0) || !std::isfinite(motion_noise)) bad("motion_noise", motion_noise, "finite and >= 0");
+  else if (!(gate_probability > 0.0 && gate_probability < 1.0)) bad("gate_probability", gate_probability, "in (0, 1)");
+  else if (!(history_s >= 0.0) || !std::isfinite(history_s)) bad("history_s", history_s, "finite and >= 0");
+  else if (max_checkpoints < 2) bad("max_checkpoints", max_checkpoints, ">= 2");
+  else if (max_history_measurements < 1) bad("max_history_measurements", max_history_measurements, ">= 1");
+  else if (max_pending_measurements < 1) bad("max_pending_measurements", max_pending_measurements, ">= 1");
+  else if (!(init_window_s >= 0.0) || !std::isfinite(init_window_s)) bad("init_window_s", init_window_s, "finite and >= 0");
+  else if (!(init_speed_sigma_mps > 0.0) || !std::isfinite(init_speed_sigma_mps))
+    bad("init_speed_sigma_mps", init_speed_sigma_mps, "finite and > 0");
+  else if (!std::isfinite(init_altitude_hint_m)) bad("init_altitude_hint_m", init_altitude_hint_m, "finite");
+  else if (confirm_hits < 1) bad("confirm_hits", confirm_hits, ">= 1");
+  else if (!(tentative_timeout_s > 0.0)) bad("tentative_timeout_s", tentative_timeout_s, "> 0");
+  else if (!(lost_after_s > 0.0)) bad("lost_after_s", lost_after_s, "> 0");
+  else if (!(max_position_sigma_m > 0.0)) bad("max_position_sigma_m", max_position_sigma_m, "> 0");
+  return os.str();
+}
+
+const char* to_string(TrackStatus s) {
+  switch (s) {
+    case TrackStatus::kNone: return "none";
+    case TrackStatus::kTentative: return "tentative";
+    case TrackStatus::kConfirmed: return "confirmed";
+    case TrackStatus::kLost: return "lost";
+  }
+  return "?";
+}
+
+Tracker::Tracker(const TrackerConfig& config) : config_(config) {
+  if (const std::string err = config_.check(); !err.empty()) throw std::invalid_argument(err);
+  filter_ = make_filter(config_.filter, make_motion_model(config_.motion, config_.motion_noise));
+  pending_.reserve(static_cast<std::size_t>(config_.max_pending_measurements));
+  incoming_.reserve(static_cast<std::size_t>(config_.max_pending_measurements));
+  history_.reserve(static_cast<std::size_t>(config_.max_history_measurements));
+  merged_.reserve(static_cast<std::size_t>(config_.max_history_measurements + config_.max_pending_measurements));
+  init_buffer_.reserve(static_cast<std::size_t>(config_.max_pending_measurements));
+  checkpoints_.reserve(static_cast<std::size_t>(config_.max_checkpoints));
+  replay_times_.reserve(static_cast<std::size_t>(config_.max_checkpoints));
+  gate_[0] = 0.0;
+  for (int d = 1; d <= kMaxMeasurementDim; ++d) gate_[static_cast<std::size_t>(d)] = chi_square_quantile(config_.gate_probability, d);
+}
+
+void Tracker::add(const RadarMeasurement& z) {
+  ++counters_.received;
+  if (check_measurement(z) != MeasurementFault::kNone) {
+    ++counters_.rejected_invalid;
+    return;
+  }
+  if (pending_.size() >= static_cast<std::size_t>(config_.max_pending_measurements)) {
+    ++counters_.rejected_overflow;
+    return;
+  }
+  pending_.push_back(Entry{z, next_order_++, false, false});
+}
+
+void Tracker::add(std::span<const RadarMeasurement> zs) {
+  for (const RadarMeasurement& z : zs) add(z);
+}
+
+const TrackEstimate& Tracker::step(double now_s) {
+  if (!std::isfinite(now_s) || now_s < last_step_s_) now_s = last_step_s_;
+  last_step_s_ = now_s;
+  // Move the measurements due by now into incoming_; later ones wait for their step.
+  incoming_.clear();
+  std::size_t keep = 0;
+  for (std::size_t i = 0; i < pending_.size(); ++i) {
+    if (pending_[i].z.time_s <= now_s + kTimeEps_s) incoming_.push_back(pending_[i]);
+    else pending_[keep++] = pending_[i];
+  }
+  counters_.deferred += pending_.size() - incoming_.size();
+  pending_.resize(keep);
+  std::sort(incoming_.begin(), incoming_.end(),
+            [](const Entry& a, const Entry& b) { return entry_less(a.z, a.order, b.z, b.order); });
+
+  if (book_.status == TrackStatus::kTentative || book_.status == TrackStatus::kConfirmed) {
+    process_active(now_s);
+  } else {
+    if (book_.status == TrackStatus::kLost) filter_->predict(now_s);  // coast while lost
+    try_initiate(now_s);
+  }
+  trim_history(now_s);
+  refresh_estimate();
+  return estimate_;
+}
+
+void Tracker::refresh_estimate() {
+  estimate_.status = book_.status;
+  estimate_.time_s = filter_->time_s();
+  estimate_.x = filter_->state();
+  estimate_.P = filter_->covariance();
+  estimate_.last_update_s = book_.last_update_s;
+}
+
+void Tracker::process_active(double now_s) {
+  const double t_filter = filter_->time_s();
+  // A measurement is late if the last checkpoint (the filter time at the start of this step) already
+  // covers its time: it must go in before that checkpoint.
+  auto is_late = [&](const Entry& e) { return e.z.time_s <= t_filter + kTimeEps_s; };
+  bool any_late = !incoming_.empty() && is_late(incoming_.front());
+  if (any_late) {
+    for (Entry& e : incoming_) e.late = is_late(e);
+    if (config_.delay_policy == DelayPolicy::kDiscard) {
+      const auto before = incoming_.size();
+      std::erase_if(incoming_, [](const Entry& e) { return e.late; });
+      counters_.rejected_too_old += before - incoming_.size();
+      any_late = false;
+    } else if (config_.delay_policy == DelayPolicy::kApplyAsCurrent) {
+      // Baseline only: pretend a late measurement was taken at the step time.
+      for (Entry& e : incoming_)
+        if (e.late) e.z.time_s = now_s;
+      std::sort(incoming_.begin(), incoming_.end(),
+                [](const Entry& a, const Entry& b) { return entry_less(a.z, a.order, b.z, b.order); });
+      any_late = false;
+    }
+  }
+  if (any_late) {
+    // Roll back to the latest checkpoint strictly before the earliest late measurement. Invariant:
+    // checkpoint k includes exactly the accepted measurements with time <= its time.
+    const double t_first = incoming_.front().z.time_s;
+    std::size_t j = checkpoints_.size();
+    for (std::size_t k = checkpoints_.size(); k-- > 0;) {
+      if (checkpoints_[k].time_s < t_first - kTimeEps_s) {
+        j = k;
+        break;
+      }
+    }
+    if (j == checkpoints_.size()) {
+      // Older than the history (or than the track): drop those that no checkpoint precedes.
+      const double t_oldest = checkpoints_.empty() ? t_filter : checkpoints_.front().time_s;
+      const auto before = incoming_.size();
+      std::erase_if(incoming_, [&](const Entry& e) { return e.z.time_s <= t_oldest + kTimeEps_s; });
+      counters_.rejected_too_old += before - incoming_.size();
+      if (!incoming_.empty() && incoming_.front().late) {
+        process_active(now_s);  // recurse once: now a checkpoint precedes every late measurement
+        return;
+      }
+    } else {
+      replay(j, now_s);
+      return;
+    }
+  }
+  for (std::size_t i = 0; i < incoming_.size();) {
+    std::size_t end = i + 1;
+    while (end < incoming_.size() && incoming_[end].z.time_s == incoming_[i].z.time_s &&
+           incoming_[end].z.sensor_id == incoming_[i].z.sensor_id)
+      ++end;
+    process_frame(std::span<const Entry>(incoming_.data() + i, end - i));
+    if (book_.status == TrackStatus::kNone) return;
+    i = end;
+  }
+  close_step(now_s);
+}
+
+void Tracker::replay(std::size_t j, double now_s) {
+  ++counters_.refilters;
+  const Checkpoint cp = checkpoints_[j];
+  filter_->initialize(cp.x, cp.P, cp.time_s);
+  book_ = cp.book;
+  replay_times_.clear();
+  for (std::size_t k = j + 1; k < checkpoints_.size(); ++k) replay_times_.push_back(checkpoints_[k].time_s);
+  checkpoints_.resize(j + 1);
+  // Accepted measurements after the checkpoint are re-applied without re-association.
+  merged_.clear();
+  std::size_t keep = 0;
+  for (std::size_t i = 0; i < history_.size(); ++i) {
+    if (history_[i].z.time_s > cp.time_s) {
+      merged_.push_back(history_[i]);
+      merged_.back().preassociated = true;
+    } else {
+      history_[keep++] = history_[i];
+    }
+  }
+  history_.resize(keep);
+  for (const Entry& e : incoming_) merged_.push_back(e);
+  std::sort(merged_.begin(), merged_.end(), [](const Entry& a, const Entry& b) {
+    if (a.preassociated != b.preassociated && a.z.time_s == b.z.time_s && a.z.sensor_id == b.z.sensor_id)
+      return a.preassociated;  // frames of the same sensor and time: the accepted ones first
+    return entry_less(a.z, a.order, b.z, b.order);
+  });
+  std::size_t i = 0;
+  auto run_until = [&](double t_end) {
+    while (i < merged_.size() && merged_[i].z.time_s <= t_end + kTimeEps_s) {
+      std::size_t end = i + 1;
+      while (end < merged_.size() && merged_[end].z.time_s == merged_[i].z.time_s &&
+             merged_[end].z.sensor_id == merged_[i].z.sensor_id &&
+             merged_[end].preassociated == merged_[i].preassociated)
+        ++end;
+      process_frame(std::span<const Entry>(merged_.data() + i, end - i));
+      i = end;
+      if (book_.status == TrackStatus::kNone) return false;
+    }
+    return true;
+  };
+  for (double t_k : replay_times_) {
+    if (!run_until(t_k)) return;
+    close_step(t_k);
+    if (book_.status != TrackStatus::kTentative && book_.status != TrackStatus::kConfirmed) return;
+  }
+  if (!run_until(now_s)) return;
+  close_step(now_s);
+}
+
+void Tracker::process_frame(std::span<const Entry> frame) {
+  const double t = frame.front().z.time_s;
+  if (t > filter_->time_s() && !filter_->predict(t)) {
+    counters_.filter_refused += frame.size();
+    return;
+  }
+  auto accept = [&](const Entry& e) {
+    if (history_.size() >= static_cast<std::size_t>(config_.max_history_measurements)) {
+      history_.erase(history_.begin());  // oldest first: it is the least likely to be replayed
+      ++counters_.rejected_overflow;
+    }
+    Entry stored = e;
+    stored.preassociated = true;
+    stored.late = false;
+    history_.push_back(stored);
+    ++book_.hits;
+    book_.last_update_s = std::max(book_.last_update_s, t);
+    if (book_.status == TrackStatus::kTentative && book_.hits >= config_.confirm_hits)
+      book_.status = TrackStatus::kConfirmed;
+  };
+  if (frame.front().preassociated) {
+    for (const Entry& e : frame)
+      if (filter_->update(e.z) == UpdateStatus::kApplied) accept(e);
+    return;
+  }
+  // Nearest neighbour among the gated detections of this frame.
+  std::size_t best = frame.size();
+  double best_d2 = 0.0;
+  Innovation inn;
+  for (std::size_t k = 0; k < frame.size(); ++k) {
+    if (filter_->innovation(frame[k].z, inn) != UpdateStatus::kApplied) continue;
+    if (inn.mahalanobis2 <= gate_threshold(inn.dim) && (best == frame.size() || inn.mahalanobis2 < best_d2)) {
+      best = k;
+      best_d2 = inn.mahalanobis2;
+    }
+  }
+  counters_.false_alarms += frame.size() - (best == frame.size() ? 0 : 1);
+  if (best == frame.size()) return;
+  if (filter_->update(frame[best].z) != UpdateStatus::kApplied) {
+    ++counters_.filter_refused;
+    return;
+  }
+  ++counters_.associated;
+  if (frame[best].late) ++counters_.delayed_applied;
+  accept(frame[best]);
+}
+
+void Tracker::close_step(double t_s) {
+  if (t_s > filter_->time_s()) filter_->predict(t_s);
+  if (book_.status == TrackStatus::kTentative && t_s - book_.last_update_s > config_.tentative_timeout_s) {
+    ++counters_.tentative_dropped;
+    drop_track();
+    return;
+  }
+  if (book_.status == TrackStatus::kConfirmed) {
+    const double pos_sigma = std::sqrt(filter_->covariance().topLeftCorner<3, 3>().trace());
+    if (t_s - book_.last_update_s > config_.lost_after_s || !(pos_sigma <= config_.max_position_sigma_m)) {
+      ++counters_.losses;
+      book_.status = TrackStatus::kLost;
+      checkpoints_.clear();
+      history_.clear();
+      return;
+    }
+  }
+  if (checkpoints_.size() >= static_cast<std::size_t>(config_.max_checkpoints)) checkpoints_.erase(checkpoints_.begin());
+  checkpoints_.push_back(Checkpoint{filter_->time_s(), filter_->state(), filter_->covariance(), book_});
+}
+
+void Tracker::drop_track() {
+  book_ = Bookkeeping{};
+  checkpoints_.clear();
+  history_.clear();
+}
+
+void Tracker::trim_history(double now_s) {
+  const double horizon = now_s - config_.history_s;
+  std::size_t drop = 0;
+  while (drop + 1 < checkpoints_.size() && checkpoints_[drop + 1].time_s <= horizon) ++drop;
+  if (drop > 0) checkpoints_.erase(checkpoints_.begin(), checkpoints_.begin() + static_cast<std::ptrdiff_t>(drop));
+  if (!checkpoints_.empty()) {
+    const double t0 = checkpoints_.front().time_s;
+    std::erase_if(history_, [&](const Entry& e) { return e.z.time_s <= t0; });
+  }
+}
+
+// ------------------------------------------------------------------------------------ initiation
+
+namespace {
+// Squared Mahalanobis distance of z against a candidate state (x0, P0) at t0, predicted without
+// process noise to z's time (the velocity prior already spreads the position over the window).
+std::optional<double> candidate_distance(const StateVector& x0, const StateMatrix& P0, double t0,
+                                         const RadarMeasurement& z, int& dim) {
+  StateMatrix F = StateMatrix::Identity();
+  const double dt = z.time_s - t0;
+  F.topRightCorner<3, 3>() = dt * Eigen::Matrix3d::Identity();
+  const StateVector x = F * x0;
+  const StateMatrix P = F * P0 * F.transpose();
+  MeasurementVector h;
+  MeasurementJacobian H;
+  if (!predict_measurement(x, z.sensor, z.components, h, &H)) return std::nullopt;
+  const MeasurementVector nu = measurement_residual(measured_values(z), h, z.components);
+  const MeasurementMatrix S = H * P * H.transpose() + noise_covariance(z);
+  Eigen::LLT<MeasurementMatrix> llt(S);
+  if (llt.info() != Eigen::Success) return std::nullopt;
+  dim = static_cast<int>(h.rows());
+  return nu.dot(llt.solve(nu));
+}
+}  // namespace
+
+void Tracker::try_initiate(double now_s) {
+  for (const Entry& e : incoming_) init_buffer_.push_back(e);
+  if (init_buffer_.empty()) return;
+  std::sort(init_buffer_.begin(), init_buffer_.end(),
+            [](const Entry& a, const Entry& b) { return entry_less(a.z, a.order, b.z, b.order); });
+  const double t_newest = init_buffer_.back().z.time_s;
+  std::erase_if(init_buffer_, [&](const Entry& e) { return e.z.time_s < t_newest - config_.init_window_s; });
+
+  const double sv2 = config_.init_speed_sigma_mps * config_.init_speed_sigma_mps;
+  struct Candidate {
+    StateVector x;
+    StateMatrix P;
+    double t0 = 0.0;
+    int support = -1;
+    double chi2 = 0.0;
+    std::vector<std::uint64_t> used;  // orders of the measurements in the fix
+  };
+  std::optional<Candidate> best;
+  auto consider = [&](const PositionFix& fix, const std::vector<const Entry*>& used) {
+    if (fix.residual_dof > 0 && fix.residual_chi2 > chi_square_quantile(config_.gate_probability, fix.residual_dof))
+      return;
+    Candidate c;
+    double t_min = used.front()->z.time_s, t_max = t_min;
+    for (const Entry* e : used) {
+      t_min = std::min(t_min, e->z.time_s);
+      t_max = std::max(t_max, e->z.time_s);
+      c.used.push_back(e->order);
+    }
+    // The fix treats its measurements as simultaneous: widen it by how far the target can move over
+    // their time spread at the prior speed.
+    const double spread = t_max - t_min;
+    c.t0 = t_max;
+    c.x = StateVector::Zero();
+    c.x.head<3>() = fix.position_m;
+    c.P = StateMatrix::Zero();
+    c.P.topLeftCorner<3, 3>() = fix.covariance_m2 + sv2 * spread * spread * Eigen::Matrix3d::Identity();
+    c.P.bottomRightCorner<3, 3>() = sv2 * Eigen::Matrix3d::Identity();
+    c.chi2 = fix.residual_chi2;
+    c.support = 0;
+    for (const Entry& e : init_buffer_) {
+      if (std::find(c.used.begin(), c.used.end(), e.order) != c.used.end()) continue;
+      int dim = 0;
+      const std::optional<double> d2 = candidate_distance(c.x, c.P, c.t0, e.z, dim);
+      if (d2 && *d2 <= gate_threshold(dim)) ++c.support;
+    }
+    if (!best || c.support > best->support || (c.support == best->support && c.chi2 < best->chi2)) best = std::move(c);
+  };
+
+  // (a) one radar with range and bearing.
+  std::size_t tried = 0;
+  const ComponentMask rb = kRangeBit | kBearingBits;
+  for (std::size_t k = init_buffer_.size(); k-- > 0 && tried < kMaxInitCandidates;) {
+    const Entry& e = init_buffer_[k];
+    if ((e.z.components & rb) != rb) continue;
+    ++tried;
+    if (std::optional<PositionFix> fix = locate_range_bearing(e.z)) consider(*fix, {&e});
+  }
+  // (b) multilateration over >= 3 sensors' ranges, (c) triangulation over >= 2 sensors' bearings:
+  // each sensor contributes one detection of its newest frame; combinations of the detections are tried.
+  auto multi_sensor = [&](ComponentMask need, std::size_t min_sensors, bool ranges) {
+    std::vector<std::vector<const Entry*>> per_sensor;  // newest frame of each sensor
+    std::vector<int> ids;
+    for (std::size_t k = init_buffer_.size(); k-- > 0;) {
+      const Entry& e = init_buffer_[k];
+      if ((e.z.components & need) != need) continue;
+      auto it = std::find(ids.begin(), ids.end(), e.z.sensor_id);
+      if (it == ids.end()) {
+        ids.push_back(e.z.sensor_id);
+        per_sensor.push_back({&e});
+      } else {
+        auto& frame = per_sensor[static_cast<std::size_t>(it - ids.begin())];
+        if (frame.front()->z.time_s == e.z.time_s) frame.push_back(&e);
+      }
+    }
+    if (per_sensor.size() < min_sensors) return;
+    std::vector<std::size_t> idx(per_sensor.size(), 0);
+    std::vector<RadarMeasurement> zs(per_sensor.size());
+    std::vector<const Entry*> used(per_sensor.size());
+    for (std::size_t combo = 0; combo < kMaxInitCombinations; ++combo) {
+      for (std::size_t s = 0; s < per_sensor.size(); ++s) {
+        used[s] = per_sensor[s][idx[s]];
+        zs[s] = used[s]->z;
+      }
+      std::optional<PositionFix> fix = ranges ? multilaterate(zs, config_.init_altitude_hint_m) : triangulate(zs);
+      if (fix) consider(*fix, used);
+      std::size_t s = 0;  // mixed-radix increment
+      while (s < idx.size() && ++idx[s] == per_sensor[s].size()) idx[s++] = 0;
+      if (s == idx.size()) break;
+    }
+  };
+  if (!best) multi_sensor(kRangeBit, 3, true);
+  if (!best) multi_sensor(kBearingBits, 2, false);
+  if (!best) return;
+
+  // Start the track at the fix time; the buffer's newer measurements are processed as this step's.
+  if (!filter_->initialize(best->x, best->P, best->t0)) return;
+  ++counters_.initiations;
+  ++estimate_.track_id;
+  book_ = Bookkeeping{config_.confirm_hits <= 1 ? TrackStatus::kConfirmed : TrackStatus::kTentative, 1, best->t0};
+  checkpoints_.clear();
+  history_.clear();
+  checkpoints_.push_back(Checkpoint{best->t0, best->x, best->P, book_});
+  incoming_.clear();
+  for (const Entry& e : init_buffer_) {
+    if (e.z.time_s > best->t0 + kTimeEps_s) {
+      incoming_.push_back(e);
+      incoming_.back().late = false;
+    }
+  }
+  init_buffer_.clear();
+  process_active(now_s);
+}
+
+}  // namespace drn::tracking
