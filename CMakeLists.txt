@@ -40,11 +40,17 @@ add_subdirectory(data)
 add_subdirectory(dsp)
 add_subdirectory(detection)
 add_subdirectory(tracking)
+add_subdirectory(network)
+add_subdirectory(planning)
 add_subdirectory(apps)
 
 if(DRN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+# libFuzzer targets for the .cfg, .npy and .bin readers (clang: -DCMAKE_CXX_COMPILER=clang++).
+if(DRN_BUILD_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)
+  add_subdirectory(tests/fuzz)
 endif()
 # Benchmarks are meaningful on Release builds only; other build types skip them.
 if(DRN_BUILD_BENCH AND CMAKE_BUILD_TYPE STREQUAL "Release")
