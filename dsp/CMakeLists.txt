@@ -6,5 +6,12 @@ drn_add_library(dsp
     src/scene.cpp
     # processing chain
     src/windows.cpp
+    src/fftw_support.cpp
+    src/range_doppler_processor.cpp
+    src/tdm_mimo.cpp
+    src/angle_estimation.cpp
+    src/peak_interpolation.cpp
   PUBLIC_DEPS drn::data Eigen3::Eigen
   PRIVATE_DEPS PkgConfig::FFTW3F nlohmann_json::nlohmann_json)
+# synthesizer: sqrt without errno lets the noise kernel's square roots vectorise (sqrtps).
+set_source_files_properties(src/synthesizer.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

@@ -7,7 +7,7 @@
 //   q = (|X[k+1]| - |X[k-1]|) / (|X[k-1]| + |X[k]| + |X[k+1]|)
 // is a function of delta alone (independent of A). It is tabulated once, at construction, from the
 // actual window and FFT size (delta in [-0.5, 0.5], 1025 points, checked monotonic) and inverted by
-// cubic (Hermite) interpolation. Unlike the log-parabolic (Gaussian) fit, it has no model bias for
+// linear interpolation in the table (interpolation error ~1e-6 bin). Unlike the log-parabolic (Gaussian) fit, it has no model bias for
 // any window; the residual bias is the tabulation error (measured in tests/dsp/test_peak_interpolation).
 // It holds for the non-coherent sum over channels too: sqrt(sum_v |X_v|^2) = |W| sqrt(sum |A_v|^2).
 #include <cstddef>
@@ -32,7 +32,6 @@ class PeakInterpolator {
  private:
   std::vector<double> q_;      // statistic at delta_[i], increasing
   std::vector<double> delta_;
-  std::vector<double> slope_;  // d delta / d q at the nodes (Hermite)
 };
 
 /// Log-parabolic (Gaussian) three-point fit on powers: 0.5 (ln L - ln R) / (ln L - 2 ln C + ln R).
