@@ -6,6 +6,7 @@ drn_add_library(data
     src/ti_cfg.cpp
     src/radar_json.cpp
     src/boards.cpp
+    src/radar_info.cpp
     # capture I/O
     src/capture.cpp
     src/dca1000_bin.cpp

@@ -134,6 +134,13 @@ RadarConfig parse_ti_cfg(const std::string& text, const std::string& source_name
 /// Parse a JSON radar file (same fields plus hardware and optional explicit antenna positions).
 RadarConfig load_radar_json(const std::filesystem::path& path);
 
+/// Parse JSON radar text (as load_radar_json; `source_name` names it in messages).
+RadarConfig parse_radar_json(const std::string& text, const std::string& source_name);
+
+/// Write a JSON radar file that load_radar_json reads back to the same configuration (geometry as
+/// the board name for a preset, else explicit positions in half-wavelengths).
+std::string to_radar_json(const RadarConfig& config);
+
 /// Load by extension (.cfg or .json) and apply `board` (preset name) when given; a JSON file's
 /// explicit geometry wins unless a board is named. Default board when neither: awr1843boost when
 /// the masks fit it, else ula.
@@ -155,6 +162,16 @@ struct DerivedFigures {
   int virtual_elements;
   int azimuth_ula_elements;         ///< elements of the longest row at half-wavelength spacing
   std::vector<double> virtual_h, virtual_v;  ///< in half-wavelengths, slot-major, then rx
+  // ---- added with the config reader (additive) ----
+  double sampled_bandwidth_hz = 0;  ///< B = S Ns / fs; range_resolution_m = c / (2 B)
+  int range_fft_size = 0;           ///< N_fft: Ns rounded up to a power of two
+  double range_bin_m = 0;           ///< c fs / (2 S N_fft), the spacing of range bins
+  double chirp_period_s = 0;        ///< Tc = idle + ramp end
+  double wavelength_m = 0;          ///< centre of the sampled band
+  double sample_rate_hz = 0;        ///< ADC rate fs
+  double azimuth_ula_row_v = 0;     ///< v (half-wavelengths) of the row holding the azimuth ULA
+  int elevated_elements = 0;        ///< virtual elements off that row
+  int overlapping_elements = 0;     ///< virtual elements at the same position as an earlier one
 };
 DerivedFigures derive_figures(const RadarConfig& config);
 std::string format_info(const RadarConfig& config);
