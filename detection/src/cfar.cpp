@@ -1,1 +1,606 @@
-// placeholder: implementation pending
+// 2-D CFAR (see cfar.hpp for the window, the noise model and the complexity).
+#include "drn/detection/cfar.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+#include "drn/data/errors.hpp"
+
+namespace drn {
+
+CfarKind parse_cfar_kind(const std::string& text) {
+  if (text == "ca") return CfarKind::kCellAveraging;
+  if (text == "go") return CfarKind::kGreatestOf;
+  if (text == "so") return CfarKind::kSmallestOf;
+  if (text == "os") return CfarKind::kOrderStatistic;
+  throw ConfigError("CFAR kind '" + text + "' is not known; expected one of ca, go, so, os");
+}
+
+std::string to_string(CfarKind kind) {
+  switch (kind) {
+    case CfarKind::kCellAveraging: return "ca";
+    case CfarKind::kGreatestOf: return "go";
+    case CfarKind::kSmallestOf: return "so";
+    case CfarKind::kOrderStatistic: return "os";
+  }
+  return "?";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Special functions (double precision).
+namespace {
+
+// Regularised incomplete gamma functions P(a, x) and Q(a, x) = 1 - P, each computed directly in
+// the region where it is small so that tails keep their relative precision (series for
+// x < a + 1, Lentz continued fraction otherwise).
+void incomplete_gamma(double a, double x, double& p, double& q) {
+  if (x <= 0.0) {
+    p = 0.0;
+    q = 1.0;
+    return;
+  }
+  const double log_prefactor = -x + a * std::log(x) - std::lgamma(a);
+  if (x < a + 1.0) {
+    double ap = a, del = 1.0 / a, sum = del;
+    for (int i = 0; i < 100000; ++i) {
+      ap += 1.0;
+      del *= x / ap;
+      sum += del;
+      if (std::abs(del) < std::abs(sum) * 1e-16) break;
+    }
+    p = sum * std::exp(log_prefactor);
+    q = 1.0 - p;
+    return;
+  }
+  constexpr double kTiny = 1e-300;
+  double b = x + 1.0 - a, c = 1.0 / kTiny, d = 1.0 / b, h = d;
+  for (int i = 1; i < 100000; ++i) {
+    const double an = -i * (i - a);
+    b += 2.0;
+    d = an * d + b;
+    if (std::abs(d) < kTiny) d = kTiny;
+    c = b + an / c;
+    if (std::abs(c) < kTiny) c = kTiny;
+    d = 1.0 / d;
+    const double del = d * c;
+    h *= del;
+    if (std::abs(del - 1.0) < 1e-16) break;
+  }
+  q = std::exp(log_prefactor) * h;
+  p = 1.0 - q;
+}
+
+double gamma_q(double a, double x) {
+  double p, q;
+  incomplete_gamma(a, x, p, q);
+  return q;
+}
+
+// Survival function of Gamma(K, 1): P(X > x). Integer K: exact finite sum.
+double gamma_survival(int k, double x) {
+  if (x <= 0.0) return 1.0;
+  if (k == 1) return std::exp(-x);
+  if (k <= 32 && x < 600.0) {
+    double term = std::exp(-x), sum = term;
+    for (int j = 1; j < k; ++j) {
+      term *= x / j;
+      sum += term;
+    }
+    return sum;
+  }
+  return gamma_q(k, x);
+}
+
+// Composite Simpson's rule on [lo, mid] and [mid, hi], `intervals` (even) sub-intervals each:
+// abscissae and weights. The integrands are Q_K(alpha K w) f(w): the survival factor falls off on a
+// scale 1/alpha, which can be far finer than the density's width (small Pfa, small halves), so the
+// first segment [lo, lo + ~100/alpha] gets its own fine grid.
+void simpson_grid(double lo, double mid, double hi, int intervals, std::vector<double>& x, std::vector<double>& w) {
+  x.clear();
+  w.clear();
+  auto segment = [&](double a, double b) {
+    const double h = (b - a) / intervals;
+    for (int i = 0; i <= intervals; ++i) {
+      const double wi = h / 3.0 * ((i == 0 || i == intervals) ? 1.0 : (i % 2 ? 4.0 : 2.0));
+      if (i == 0 && !x.empty()) {
+        w.back() += wi;  // node shared with the previous segment
+        continue;
+      }
+      x.push_back(a + h * i);
+      w.push_back(wi);
+    }
+  };
+  if (mid > lo && mid < hi) {
+    segment(lo, mid);
+    segment(mid, hi);
+  } else {
+    segment(lo, hi);
+  }
+}
+
+double refine_mid(double lo, double hi, double alpha_guess) {
+  return std::min(lo + 100.0 / alpha_guess, lo + 0.5 * (hi - lo));
+}
+
+// Pfa(alpha) is decreasing; find alpha with Pfa(alpha) = target by geometric bisection.
+double solve_alpha(const std::function<double(double)>& pfa_of, double target) {
+  double lo = 1e-9, hi = 1.0;
+  while (pfa_of(hi) > target) {
+    lo = hi;
+    hi *= 2.0;
+    if (hi > 1e12) throw ConfigError("CFAR: no threshold factor reaches Pfa " + std::to_string(target));
+  }
+  for (int i = 0; i < 60; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    if (pfa_of(mid) > target) lo = mid; else hi = mid;
+    if (hi / lo < 1.0 + 1e-10) break;
+  }
+  return std::sqrt(lo * hi);
+}
+
+// Density (on a Simpson grid in w, normalised to mean 1) of max/min of two independent half means
+// U ~ Gamma(m1, 1/m1), V ~ Gamma(m2, 1/m2). Returns weights c_i = simpson_w_i * f_W(w_i).
+struct GoSoGrid {
+  std::vector<double> w, c;
+};
+GoSoGrid go_so_grid(int n_near, int n_far, int channels, bool greatest_of, double alpha_guess) {
+  const double m1 = static_cast<double>(n_near) * channels, m2 = static_cast<double>(n_far) * channels;
+  const double sigma = 1.0 / std::sqrt(std::min(m1, m2));
+  const double lo = std::max(0.0, 1.0 - 15.0 * sigma);
+  const double hi = 1.0 + 15.0 * sigma + 20.0 * sigma * sigma;
+  GoSoGrid g;
+  std::vector<double> sw;
+  simpson_grid(lo, refine_mid(lo, hi, alpha_guess), hi, 2000, g.w, sw);
+  g.c.resize(g.w.size());
+  auto log_pdf = [](double m, double w) {
+    return m * std::log(m) + (m - 1.0) * std::log(w) - m * w - std::lgamma(m);
+  };
+  for (std::size_t i = 0; i < g.w.size(); ++i) {
+    const double w = g.w[i];
+    double fu = 0, fv = 0;
+    if (w > 0) {
+      fu = std::exp(log_pdf(m1, w));
+      fv = std::exp(log_pdf(m2, w));
+    } else {
+      fu = (m1 == 1.0) ? 1.0 : 0.0;
+      fv = (m2 == 1.0) ? 1.0 : 0.0;
+    }
+    double pu, qu, pv, qv;
+    incomplete_gamma(m1, m1 * w, pu, qu);
+    incomplete_gamma(m2, m2 * w, pv, qv);
+    const double f = greatest_of ? fu * pv + pu * fv : fu * qv + qu * fv;
+    g.c[i] = sw[i] * f;
+  }
+  return g;
+}
+
+// Order statistic X_(k) of N cells Gamma(K, 1/K) (mean 1): Simpson grid of its density.
+struct OsGrid {
+  std::vector<double> y, c;
+};
+double gamma_quantile(int k, double p) {
+  // Inverse of P(K, K y) in y (mean-1 scaling), by bisection.
+  double lo = 0.0, hi = 1.0;
+  auto cdf = [&](double y) { double pp, qq; incomplete_gamma(k, k * y, pp, qq); return pp; };
+  while (cdf(hi) < p) hi *= 2.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (cdf(mid) < p) lo = mid; else hi = mid;
+    if (hi - lo < 1e-14 * hi) break;
+  }
+  return 0.5 * (lo + hi);
+}
+OsGrid os_grid(int n, int k, int channels, double alpha_guess) {
+  const double p = static_cast<double>(k) / (n + 1.0);
+  const double sdp = std::sqrt(p * (1.0 - p) / (n + 2.0));
+  const double p_lo = p - 15.0 * sdp, p_hi = p + 15.0 * sdp;
+  const double y_lo = p_lo <= 0.0 ? 0.0 : gamma_quantile(channels, p_lo);
+  const double y_hi = gamma_quantile(channels, p_hi >= 1.0 - 1e-15 ? 1.0 - 1e-15 : p_hi);
+  OsGrid g;
+  std::vector<double> sw;
+  simpson_grid(y_lo, alpha_guess > 0 ? refine_mid(y_lo, y_hi, alpha_guess) : y_lo, y_hi, 2000, g.y, sw);
+  g.c.resize(g.y.size());
+  const double K = channels;
+  const double log_coef = std::lgamma(n + 1.0) - std::lgamma(static_cast<double>(k)) - std::lgamma(n - k + 1.0);
+  for (std::size_t i = 0; i < g.y.size(); ++i) {
+    const double y = g.y[i];
+    if (y <= 0.0) {
+      // density at 0 is non-zero only for K = 1 and k = 1: N * f(0) = N.
+      g.c[i] = (channels == 1 && k == 1) ? sw[i] * n : 0.0;
+      continue;
+    }
+    double pp, qq;
+    incomplete_gamma(K, K * y, pp, qq);
+    if (pp <= 0.0 || qq <= 0.0) {
+      g.c[i] = 0.0;
+      continue;
+    }
+    const double log_f = K * std::log(K) + (K - 1.0) * std::log(y) - K * y - std::lgamma(K);
+    const double log_d = log_coef + (k - 1.0) * std::log(pp) + (n - k) * std::log(qq) + log_f;
+    g.c[i] = sw[i] * std::exp(log_d);
+  }
+  return g;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Threshold factors.
+
+double cfar_ca_pfa(double alpha, int n_train, int channels) {
+  // X ~ Gamma(K), S ~ Gamma(NK): P(X > t S), t = alpha / N: negative-binomial sum.
+  const double t = alpha / n_train;
+  const double m = static_cast<double>(n_train) * channels;
+  double sum = 0.0;
+  for (int j = 0; j < channels; ++j) {
+    const double log_term = std::lgamma(m + j) - std::lgamma(m) - std::lgamma(j + 1.0) +
+                            j * std::log(t) - (m + j) * std::log1p(t);
+    sum += std::exp(log_term);
+  }
+  return sum;
+}
+
+double cfar_ca_alpha(double pfa, int n_train, int channels) {
+  if (channels == 1) return n_train * (std::pow(pfa, -1.0 / n_train) - 1.0);
+  return solve_alpha([&](double a) { return cfar_ca_pfa(a, n_train, channels); }, pfa);
+}
+
+double cfar_go_so_pfa(double alpha, int n_near, int n_far, int channels, bool greatest_of) {
+  if (n_near == 0 || n_far == 0) return cfar_ca_pfa(alpha, std::max(n_near, n_far), channels);
+  const GoSoGrid g = go_so_grid(n_near, n_far, channels, greatest_of, alpha);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < g.w.size(); ++i) sum += g.c[i] * gamma_survival(channels, alpha * channels * g.w[i]);
+  return sum;
+}
+
+double cfar_go_so_alpha(double pfa, int n_near, int n_far, int channels, bool greatest_of) {
+  if (n_near == 0 || n_far == 0) return cfar_ca_alpha(pfa, std::max(n_near, n_far), channels);
+  // Start from CA on the smaller half, then solve twice, each time with the fine grid segment
+  // placed for the latest factor.
+  double alpha = cfar_ca_alpha(pfa, std::min(n_near, n_far), channels);
+  for (int pass = 0; pass < 2; ++pass) {
+    const GoSoGrid g = go_so_grid(n_near, n_far, channels, greatest_of, alpha);
+    alpha = solve_alpha(
+        [&](double a) {
+          double sum = 0.0;
+          for (std::size_t i = 0; i < g.w.size(); ++i) sum += g.c[i] * gamma_survival(channels, a * channels * g.w[i]);
+          return sum;
+        },
+        pfa);
+  }
+  return alpha;
+}
+
+double cfar_os_pfa_numeric(double alpha, int n_train, int k, int channels) {
+  const OsGrid g = os_grid(n_train, k, channels, alpha);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < g.y.size(); ++i) sum += g.c[i] * gamma_survival(channels, alpha * channels * g.y[i]);
+  return sum;
+}
+
+double cfar_os_pfa(double alpha, int n_train, int k, int channels) {
+  if (channels != 1) return cfar_os_pfa_numeric(alpha, n_train, k, channels);
+  double log_p = 0.0;
+  for (int i = 0; i < k; ++i) log_p += std::log((n_train - i) / (n_train - i + alpha));
+  return std::exp(log_p);
+}
+
+double cfar_os_alpha(double pfa, int n_train, int k, int channels) {
+  double alpha = solve_alpha([&](double a) { return cfar_os_pfa(a, n_train, k, 1); }, pfa);
+  if (channels == 1) return alpha;
+  for (int pass = 0; pass < 2; ++pass) {
+    const OsGrid g = os_grid(n_train, k, channels, alpha);
+    alpha = solve_alpha(
+        [&](double a) {
+          double sum = 0.0;
+          for (std::size_t i = 0; i < g.y.size(); ++i) sum += g.c[i] * gamma_survival(channels, a * channels * g.y[i]);
+          return sum;
+        },
+        pfa);
+  }
+  return alpha;
+}
+
+double cfar_os_mean_factor(int n_train, int k, int channels) {
+  if (channels == 1) {
+    // E[X_(k)] for Exp(1) cells: sum_{i<k} 1 / (N - i) (Renyi representation).
+    double h = 0.0;
+    for (int i = 0; i < k; ++i) h += 1.0 / (n_train - i);
+    return h;
+  }
+  const OsGrid g = os_grid(n_train, k, channels, 0.0);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < g.y.size(); ++i) sum += g.c[i] * g.y[i];
+  return sum;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Detector.
+
+CfarDetector::CfarDetector(const CfarParams& params, std::size_t range_bins, std::size_t doppler_bins)
+    : params_(params), range_bins_(range_bins), doppler_bins_(doppler_bins) {
+  auto fail = [](const std::string& what) { throw ConfigError("CFAR: " + what); };
+  if (range_bins == 0 || doppler_bins == 0) fail("the map is empty (" + std::to_string(range_bins) + " x " + std::to_string(doppler_bins) + " cells)");
+  if (!(params.pfa > 0.0 && params.pfa < 1.0)) fail("pfa = " + std::to_string(params.pfa) + " must be in (0, 1)");
+  if (params.guard_range < 0 || params.guard_doppler < 0 || params.train_range < 0 || params.train_doppler < 0)
+    fail("guard and training cell counts must be >= 0 (got guard " + std::to_string(params.guard_range) + "," +
+         std::to_string(params.guard_doppler) + " training " + std::to_string(params.train_range) + "," +
+         std::to_string(params.train_doppler) + ")");
+  if (params.integrated_channels < 1) fail("integrated_channels = " + std::to_string(params.integrated_channels) + " must be >= 1");
+  if (!(params.os_rank_fraction > 0.0 && params.os_rank_fraction <= 1.0))
+    fail("os_rank_fraction = " + std::to_string(params.os_rank_fraction) + " must be in (0, 1]");
+  const int wd = params.guard_doppler + params.train_doppler;
+  if (static_cast<std::size_t>(2 * wd + 1) > doppler_bins)
+    fail("Doppler window 2*(guard+training)+1 = " + std::to_string(2 * wd + 1) + " exceeds the " +
+         std::to_string(doppler_bins) + " Doppler bins");
+  if (range_bins > (std::size_t{1} << 31) || range_bins * doppler_bins > (std::size_t{1} << 31)) fail("map too large");
+
+  const int R = static_cast<int>(range_bins);
+  const int gr = params.guard_range, wr = params.guard_range + params.train_range;
+  const int gd = params.guard_doppler, td = params.train_doppler;
+  const int outer_w = 2 * wd + 1, guard_w = 2 * gd + 1;
+  rows_.resize(range_bins);
+  // Cache the threshold factor per distinct window (interior rows all share one).
+  struct Key { int n, nn, nf; double alpha, scale; int k; };
+  std::vector<Key> cache;
+  for (int r = 0; r < R; ++r) {
+    RowWindow& w = rows_[r];
+    w.r_lo = std::max(0, r - wr);
+    w.r_hi = std::min(R - 1, r + wr);
+    w.g_lo = std::max(0, r - gr);
+    w.g_hi = std::min(R - 1, r + gr);
+    w.n_train = (w.r_hi - w.r_lo + 1) * outer_w - (w.g_hi - w.g_lo + 1) * guard_w;
+    w.n_near = (r - w.r_lo) * outer_w - (r - w.g_lo) * guard_w + td;
+    w.n_far = (w.r_hi - r) * outer_w - (w.g_hi - r) * guard_w + td;
+    if (w.n_train < 1)
+      fail("no training cells at range bin " + std::to_string(r) + " (guard " + std::to_string(gr) + "," +
+           std::to_string(gd) + ", training " + std::to_string(params.train_range) + "," + std::to_string(td) +
+           ", " + std::to_string(range_bins) + " range bins)");
+    w.os_k = std::clamp(static_cast<int>(std::ceil(params.os_rank_fraction * w.n_train - 1e-9)), 1, w.n_train);
+    const auto hit = std::find_if(cache.begin(), cache.end(), [&](const Key& c) {
+      return c.n == w.n_train && c.nn == w.n_near && c.nf == w.n_far && c.k == w.os_k;
+    });
+    if (hit != cache.end()) {
+      w.alpha = hit->alpha;
+      w.os_noise_scale = hit->scale;
+      continue;
+    }
+    const int K = params.integrated_channels;
+    switch (params.kind) {
+      case CfarKind::kCellAveraging: w.alpha = cfar_ca_alpha(params.pfa, w.n_train, K); break;
+      case CfarKind::kGreatestOf: w.alpha = cfar_go_so_alpha(params.pfa, w.n_near, w.n_far, K, true); break;
+      case CfarKind::kSmallestOf: w.alpha = cfar_go_so_alpha(params.pfa, w.n_near, w.n_far, K, false); break;
+      case CfarKind::kOrderStatistic:
+        w.alpha = cfar_os_alpha(params.pfa, w.n_train, w.os_k, K);
+        w.os_noise_scale = 1.0 / cfar_os_mean_factor(w.n_train, w.os_k, K);
+        break;
+    }
+    cache.push_back({w.n_train, w.n_near, w.n_far, w.alpha, w.os_noise_scale, w.os_k});
+  }
+
+  const std::size_t cells = range_bins * doppler_bins;
+  if (params.kind == CfarKind::kOrderStatistic) {
+    keys_.resize(cells);
+    keys_tmp_.resize(cells);
+    order_.resize(cells);
+    order_tmp_.resize(cells);
+    rank_.resize(cells);
+    sorted_power_.resize(cells);
+    bits_.resize((cells + 63) / 64);
+    word_count_.resize(bits_.size());
+    block_count_.resize((bits_.size() + 63) / 64);
+  } else {
+    h_outer_.resize(cells);
+    h_guard_.resize(cells);
+    wing_left_.resize(doppler_bins);
+    wing_right_.resize(doppler_bins);
+    lo_outer_.resize(doppler_bins);
+    lo_guard_.resize(doppler_bins);
+    up_outer_.resize(doppler_bins);
+    up_guard_.resize(doppler_bins);
+    row_scratch_.resize(doppler_bins + 2 * wd + 2);
+  }
+}
+
+void CfarDetector::detect(const RangeDopplerPower& map, std::vector<CfarHit>& hits) {
+  if (map.range_bins != range_bins_ || map.doppler_bins != doppler_bins_ || map.power.size() != range_bins_ * doppler_bins_) {
+    std::ostringstream s;
+    s << "CFAR: map of " << map.range_bins << " x " << map.doppler_bins << " cells given to a detector built for "
+      << range_bins_ << " x " << doppler_bins_;
+    throw InputError(s.str());
+  }
+  hits.clear();
+  if (hits.capacity() < range_bins_ * doppler_bins_) hits.reserve(range_bins_ * doppler_bins_);
+  if (params_.kind == CfarKind::kOrderStatistic) detect_os(map, hits); else detect_mean_kinds(map, hits);
+}
+
+void CfarDetector::detect_mean_kinds(const RangeDopplerPower& map, std::vector<CfarHit>& hits) {
+  const int R = static_cast<int>(range_bins_), D = static_cast<int>(doppler_bins_);
+  const int gd = params_.guard_doppler, wd = params_.guard_doppler + params_.train_doppler;
+  double* ext = row_scratch_.data();  // prefix sums of the row extended circularly by wd each side
+
+  // Horizontal pass: per row, circular window sums over [d-wd, d+wd] and [d-gd, d+gd].
+  auto row_prefix = [&](int r) {
+    const float* p = map.power.data() + static_cast<std::size_t>(r) * D;
+    ext[0] = 0.0;
+    for (int i = 0; i < D + 2 * wd; ++i) {
+      int c = (i - wd) % D;
+      if (c < 0) c += D;
+      ext[i + 1] = ext[i] + p[c];
+    }
+  };
+  // Sum of columns d+a .. d+b (offsets in [-wd, wd]) from the prefix of the current row.
+  auto window = [&](int d, int a, int b) { return ext[d + wd + b + 1] - ext[d + wd + a]; };
+  for (int r = 0; r < R; ++r) {
+    row_prefix(r);
+    double* ho = h_outer_.data() + static_cast<std::size_t>(r) * D;
+    double* hg = h_guard_.data() + static_cast<std::size_t>(r) * D;
+    for (int d = 0; d < D; ++d) {
+      ho[d] = window(d, -wd, wd);
+      hg[d] = window(d, -gd, gd);
+    }
+  }
+
+  auto add_row = [&](std::vector<double>& acc, const std::vector<double>& h, int row, double sign) {
+    const double* src = h.data() + static_cast<std::size_t>(row) * D;
+    for (int d = 0; d < D; ++d) acc[d] += sign * src[d];
+  };
+  std::fill(lo_outer_.begin(), lo_outer_.end(), 0.0);
+  std::fill(lo_guard_.begin(), lo_guard_.end(), 0.0);
+  std::fill(up_outer_.begin(), up_outer_.end(), 0.0);
+  std::fill(up_guard_.begin(), up_guard_.end(), 0.0);
+  // Row 0: near spans empty; far spans [1, r_hi] and [1, g_hi].
+  for (int i = 1; i <= rows_[0].r_hi; ++i) add_row(up_outer_, h_outer_, i, 1.0);
+  for (int i = 1; i <= rows_[0].g_hi; ++i) add_row(up_guard_, h_guard_, i, 1.0);
+
+  const CfarKind kind = params_.kind;
+  for (int r = 0; r < R; ++r) {
+    const RowWindow& w = rows_[r];
+    if (r > 0) {
+      const RowWindow& prev = rows_[r - 1];
+      // near spans [r_lo, r-1] and [g_lo, r-1]: row r-1 enters, rows below the new lower edge leave.
+      add_row(lo_outer_, h_outer_, r - 1, 1.0);
+      add_row(lo_guard_, h_guard_, r - 1, 1.0);
+      for (int i = prev.r_lo; i < w.r_lo; ++i) add_row(lo_outer_, h_outer_, i, -1.0);
+      for (int i = prev.g_lo; i < w.g_lo; ++i) add_row(lo_guard_, h_guard_, i, -1.0);
+      // far spans [r+1, r_hi] and [r+1, g_hi]: row r leaves, rows up to the new upper edge enter.
+      add_row(up_outer_, h_outer_, r, -1.0);
+      add_row(up_guard_, h_guard_, r, -1.0);
+      for (int i = prev.r_hi + 1; i <= w.r_hi; ++i) add_row(up_outer_, h_outer_, i, 1.0);
+      for (int i = prev.g_hi + 1; i <= w.g_hi; ++i) add_row(up_guard_, h_guard_, i, 1.0);
+    }
+    row_prefix(r);
+    const float* p = map.power.data() + static_cast<std::size_t>(r) * D;
+    const double inv_n = 1.0 / w.n_train;
+    const double inv_near = w.n_near > 0 ? 1.0 / w.n_near : 0.0;
+    const double inv_far = w.n_far > 0 ? 1.0 / w.n_far : 0.0;
+    const double alpha = w.alpha;
+    for (int d = 0; d < D; ++d) {
+      const double wl = wd > gd ? window(d, -wd, -gd - 1) : 0.0;
+      const double wr = wd > gd ? window(d, gd + 1, wd) : 0.0;
+      const double near = lo_outer_[d] - lo_guard_[d] + wl;
+      const double far = up_outer_[d] - up_guard_[d] + wr;
+      const double total = near + far;
+      double z;
+      if (kind == CfarKind::kCellAveraging) {
+        z = total * inv_n;
+      } else if (w.n_near == 0) {
+        z = far * inv_far;
+      } else if (w.n_far == 0) {
+        z = near * inv_near;
+      } else {
+        const double a = near * inv_near, b = far * inv_far;
+        z = kind == CfarKind::kGreatestOf ? std::max(a, b) : std::min(a, b);
+      }
+      const double threshold = alpha * z;
+      if (static_cast<double>(p[d]) > threshold) {
+        hits.push_back({static_cast<std::uint32_t>(r), static_cast<std::uint32_t>(d), p[d],
+                        static_cast<float>(threshold), static_cast<float>(total * inv_n)});
+      }
+    }
+  }
+}
+
+void CfarDetector::detect_os(const RangeDopplerPower& map, std::vector<CfarHit>& hits) {
+  const int D = static_cast<int>(doppler_bins_);
+  const std::size_t cells = range_bins_ * doppler_bins_;
+  const float* power = map.power.data();
+
+  // Rank the whole map once: LSD radix sort (3 passes of 11 bits) of the float bit patterns, which
+  // order like the values for non-negative floats; stable, so equal values rank by position.
+  for (std::size_t i = 0; i < cells; ++i) {
+    std::uint32_t bits = std::bit_cast<std::uint32_t>(power[i]);
+    keys_[i] = (bits & 0x80000000u) ? 0u : bits;  // -0 and (invalid) negatives rank lowest
+    order_[i] = static_cast<std::uint32_t>(i);
+  }
+  std::uint32_t count[2048];
+  for (int pass = 0; pass < 3; ++pass) {
+    const int shift = 11 * pass;
+    std::memset(count, 0, sizeof(count));
+    for (std::size_t i = 0; i < cells; ++i) ++count[(keys_[i] >> shift) & 2047u];
+    if (count[(keys_[0] >> shift) & 2047u] == cells) continue;  // all in one bucket: pass is a no-op
+    std::uint32_t sum = 0;
+    for (auto& c : count) { const std::uint32_t t = c; c = sum; sum += t; }
+    for (std::size_t i = 0; i < cells; ++i) {
+      const std::uint32_t pos = count[(keys_[i] >> shift) & 2047u]++;
+      keys_tmp_[pos] = keys_[i];
+      order_tmp_[pos] = order_[i];
+    }
+    keys_.swap(keys_tmp_);
+    order_.swap(order_tmp_);
+  }
+  for (std::size_t pos = 0; pos < cells; ++pos) {
+    rank_[order_[pos]] = static_cast<std::uint32_t>(pos);
+    sorted_power_[pos] = power[order_[pos]];
+  }
+
+  std::uint64_t* bits = bits_.data();
+  std::uint16_t* wcount = word_count_.data();
+  std::uint32_t* bcount = block_count_.data();
+  auto insert = [&](std::uint32_t rank) {
+    bits[rank >> 6] |= std::uint64_t{1} << (rank & 63);
+    ++wcount[rank >> 6];
+    ++bcount[rank >> 12];
+  };
+  auto erase = [&](std::uint32_t rank) {
+    bits[rank >> 6] &= ~(std::uint64_t{1} << (rank & 63));
+    --wcount[rank >> 6];
+    --bcount[rank >> 12];
+  };
+  const std::size_t num_blocks = block_count_.size(), num_words = bits_.size();
+  auto kth = [&](int k) -> std::uint32_t {  // k-th smallest present rank, 1-based
+    std::size_t b = 0;
+    while (static_cast<int>(bcount[b]) < k) k -= bcount[b++];
+    std::size_t w = b * 64;
+    while (static_cast<int>(wcount[w]) < k) k -= wcount[w++];
+    std::uint64_t word = bits[w];
+    while (--k > 0) word &= word - 1;
+    return static_cast<std::uint32_t>(w * 64 + std::countr_zero(word));
+  };
+  (void)num_words;
+
+  const int gd = params_.guard_doppler, wd = params_.guard_doppler + params_.train_doppler;
+  auto col = [D](int c) { c %= D; return c < 0 ? c + D : c; };
+  for (std::size_t r = 0; r < range_bins_; ++r) {
+    const RowWindow& w = rows_[r];
+    std::memset(bits, 0, bits_.size() * sizeof(std::uint64_t));
+    std::memset(wcount, 0, word_count_.size() * sizeof(std::uint16_t));
+    std::memset(bcount, 0, num_blocks * sizeof(std::uint32_t));
+    auto rank_at = [&](int row, int c) { return rank_[static_cast<std::size_t>(row) * D + col(c)]; };
+    for (int i = w.r_lo; i <= w.r_hi; ++i) {
+      const bool guard_row = i >= w.g_lo && i <= w.g_hi;
+      for (int c = -wd; c <= wd; ++c) {
+        if (guard_row && c >= -gd && c <= gd) continue;
+        insert(rank_at(i, c));
+      }
+    }
+    const float* p = power + r * D;
+    for (int d = 0; d < D; ++d) {
+      if (d > 0) {  // slide the window from d-1 to d
+        for (int i = w.r_lo; i <= w.r_hi; ++i) {
+          const bool guard_row = i >= w.g_lo && i <= w.g_hi;
+          if (guard_row && wd == gd) continue;  // a guard row without Doppler wings has no training cells
+          erase(rank_at(i, d - 1 - wd));
+          insert(rank_at(i, d + wd));
+          if (guard_row) {
+            insert(rank_at(i, d - 1 - gd));  // leaves the guard block on the near side
+            erase(rank_at(i, d + gd));       // enters the guard block on the far side
+          }
+        }
+      }
+      const float xk = sorted_power_[kth(w.os_k)];
+      const double threshold = w.alpha * static_cast<double>(xk);
+      if (static_cast<double>(p[d]) > threshold) {
+        hits.push_back({static_cast<std::uint32_t>(r), static_cast<std::uint32_t>(d), p[d],
+                        static_cast<float>(threshold), static_cast<float>(xk * w.os_noise_scale)});
+      }
+    }
+  }
+}
+
+}  // namespace drn
