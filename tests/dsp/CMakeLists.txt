@@ -1,1 +1,10 @@
 # tests of drn::dsp
+# dsp chain (helper dsp)
+drn_add_test(test_dsp_windows SOURCES test_windows.cpp LIBS drn::dsp)
+drn_add_test(test_dsp_range_doppler SOURCES test_range_doppler.cpp LIBS drn::dsp)
+# chirp-train synthesizer and scenes (helper synth)
+drn_add_test(test_dsp_synthesizer SOURCES test_synthesizer.cpp LIBS drn::dsp)
+drn_add_test(test_dsp_synthesizer_noise SOURCES test_synthesizer_noise.cpp LIBS drn::dsp)
+drn_add_test(test_dsp_scene SOURCES test_scene.cpp LIBS drn::dsp)
+drn_add_test(test_dsp_synthesizer_cli SOURCES test_synthesizer_cli.cpp LIBS drn::dsp nlohmann_json::nlohmann_json)
+add_dependencies(test_dsp_synthesizer_cli drn)

@@ -1,0 +1,243 @@
+// RangeDopplerProcessor against a naive double-precision DFT reference, Parseval, calibration and
+// clutter removal.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "drn/data/errors.hpp"
+#include "drn/dsp/range_doppler_processor.hpp"
+#include "dsp_test_util.hpp"
+
+namespace {
+
+using drn::test::cd;
+using drn::cf32;
+
+constexpr double kEps = std::numeric_limits<float>::epsilon();
+
+// Float FFT error: the rms error of a float FFT of size N is ~ eps sqrt(log2 N) ||X||_2 / sqrt(N)
+// per output (Schatzman 1996), and ||X||_2 / sqrt(N) = ||x||_2 by Parseval; the window copy and the
+// two stages add a few eps. We bound the max element error by 20x that rms figure (a margin for
+// the max over ~1e4 outputs and the two passes).
+double fft_tolerance(double input_l2, std::size_t n_total) {
+  return 20.0 * kEps * std::sqrt(std::log2(static_cast<double>(n_total))) * input_l2;
+}
+
+double l2_per_channel(const drn::FrameCube& f) {
+  double e = 0.0;
+  for (auto x : f.samples()) e += std::norm(cd(x));
+  return std::sqrt(e / static_cast<double>(f.shape().slots * f.shape().rx));
+}
+
+struct Case {
+  bool clutter;
+  std::size_t nr, nd;
+};
+
+class RangeDopplerVsNaiveDft : public ::testing::TestWithParam<Case> {};
+
+TEST_P(RangeDopplerVsNaiveDft, CubeAndPowerMatch) {
+  const auto c = GetParam();
+  drn::RangeDopplerConfig cfg;
+  cfg.shape = drn::CubeShape{16, 2, 2, 48};
+  cfg.range_fft_size = c.nr;
+  cfg.doppler_fft_size = c.nd;
+  cfg.range_window = drn::WindowSpec{drn::WindowKind::kHann};
+  cfg.doppler_window = drn::WindowSpec{drn::WindowKind::kHamming};
+  cfg.clutter_removal = c.clutter;
+  cfg.rigor = drn::FftPlanRigor::kEstimate;
+  auto proc = drn::make_range_doppler_processor(cfg);
+  ASSERT_EQ(proc->range_bins(), c.nr);
+  ASSERT_EQ(proc->doppler_bins(), c.nd);
+  ASSERT_EQ(proc->virtual_channels(), 4u);
+  drn::FrameCube frame(cfg.shape);
+  drn::RangeDopplerPower power;
+  // Two different frames through the same instance: the second catches state kept between runs
+  // (e.g. a zero-padding region overwritten by the first).
+  for (unsigned seed : {1u, 2u}) {
+    drn::test::fill_noise(frame, seed, 100.0);
+    // A strong tone as well, so the data are not white.
+    drn::test::add_scatterer(frame, drn::test::small_radar({1, 4}, 16, 48), 300.0, 12.0, 1.5, 0.2, 0.0);
+    proc->run(frame, power);
+    const auto ref = drn::test::reference_cube(frame, c.nr, c.nr, c.nd, drn::test::hann(48), drn::test::hamming(16),
+                                               c.clutter);
+    const auto view = proc->cube();
+    const double tol = fft_tolerance(l2_per_channel(frame), c.nr * c.nd);
+    double max_err = 0.0, max_mag = 0.0;
+    for (std::size_t v = 0; v < 4; ++v)
+      for (std::size_t r = 0; r < c.nr; ++r)
+        for (std::size_t d = 0; d < c.nd; ++d) {
+          const cd want = ref[(v * c.nr + r) * c.nd + d];
+          max_err = std::max(max_err, std::abs(cd(view.at(v, r, d)) - want));
+          max_mag = std::max(max_mag, std::abs(want));
+        }
+    EXPECT_LT(max_err, tol) << "seed " << seed << " max |X| " << max_mag;
+    // Power = sum over channels of |X|^2, same (shifted) columns.
+    double max_perr = 0.0;
+    for (std::size_t r = 0; r < c.nr; ++r)
+      for (std::size_t d = 0; d < c.nd; ++d) {
+        double p = 0.0;
+        for (std::size_t v = 0; v < 4; ++v) p += std::norm(ref[(v * c.nr + r) * c.nd + d]);
+        max_perr = std::max(max_perr, std::abs(power.at(r, d) - p));
+      }
+    // |a|^2 - |b|^2 <= (|a| + |b|) |a - b|, summed over 4 channels.
+    EXPECT_LT(max_perr, 4.0 * (2.0 * max_mag + tol) * tol);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(PaddingAndClutter, RangeDopplerVsNaiveDft,
+                         ::testing::Values(Case{false, 48, 16}, Case{false, 64, 32}, Case{true, 64, 16},
+                                           Case{true, 48, 32}));
+
+TEST(RangeDoppler, RealAdcKeepsPositiveHalfAndUsesRealPart) {
+  drn::RangeDopplerConfig cfg;
+  cfg.shape = drn::CubeShape{8, 3, 2, 40};
+  cfg.complex_adc = false;
+  cfg.range_fft_size = 64;
+  cfg.rigor = drn::FftPlanRigor::kEstimate;
+  auto proc = drn::make_range_doppler_processor(cfg);
+  ASSERT_EQ(proc->range_bins(), 32u);
+  ASSERT_EQ(proc->doppler_bins(), 8u);
+  drn::FrameCube frame(cfg.shape);
+  drn::test::fill_noise(frame, 7, 50.0);  // imaginary parts are garbage that must be ignored
+  drn::RangeDopplerPower power;
+  proc->run(frame, power);
+  const auto ref = drn::test::reference_cube(frame, 64, 32, 8, drn::test::hann(40), drn::test::hann(8), false, true);
+  double e = 0.0;
+  for (auto x : frame.samples()) e += double(x.real()) * x.real();
+  const double tol = fft_tolerance(std::sqrt(e / 6.0), 64 * 8);
+  const auto view = proc->cube();
+  double max_err = 0.0;
+  for (std::size_t v = 0; v < 6; ++v)
+    for (std::size_t r = 0; r < 32; ++r)
+      for (std::size_t d = 0; d < 8; ++d)
+        max_err = std::max(max_err, std::abs(cd(view.at(v, r, d)) - ref[(v * 32 + r) * 8 + d]));
+  EXPECT_LT(max_err, tol);
+}
+
+// Parseval with rectangular windows and no padding: sum over cells of the power map equals
+// Nr Nd sum |x|^2 (FFTW's unnormalised transforms); relative float error ~ eps log2 N.
+TEST(RangeDoppler, ParsevalAndNoisePowerGain) {
+  drn::RangeDopplerConfig cfg;
+  cfg.shape = drn::CubeShape{32, 3, 4, 64};
+  cfg.range_window = drn::WindowSpec{drn::WindowKind::kRectangular};
+  cfg.doppler_window = drn::WindowSpec{drn::WindowKind::kRectangular};
+  cfg.rigor = drn::FftPlanRigor::kEstimate;
+  auto proc = drn::make_range_doppler_processor(cfg);
+  drn::FrameCube frame(cfg.shape);
+  drn::test::fill_noise(frame, 3, 10.0);
+  drn::RangeDopplerPower power;
+  proc->run(frame, power);
+  double in = 0.0, out = 0.0;
+  for (auto x : frame.samples()) in += std::norm(cd(x));
+  for (float p : power.power) out += p;
+  EXPECT_NEAR(out / (64.0 * 32.0 * in), 1.0, 1e-5);
+
+  // noise_power_gain: for unit-modulus samples of random phase, E|X|^2 is exactly the per-cell mean
+  // of sum |wr wd x|^2 Nr Nd / (Nr Nd) = sum wr^2 sum wd^2 (Parseval again, with Hann windows).
+  cfg.range_window = drn::WindowSpec{drn::WindowKind::kHann};
+  cfg.doppler_window = drn::WindowSpec{drn::WindowKind::kHann};
+  auto hann_proc = drn::make_range_doppler_processor(cfg);
+  for (auto& x : frame.samples()) x = std::polar(1.0f, std::arg(x));
+  hann_proc->run(frame, power);
+  out = 0.0;
+  for (float p : power.power) out += p;
+  const double mean_cell_per_channel = out / (64.0 * 32.0 * 12.0);
+  const auto wr = drn::test::hann(64), wd = drn::test::hann(32);
+  double swr2 = 0.0, swd2 = 0.0, swr = 0.0, swd = 0.0;
+  for (double w : wr) swr2 += w * w, swr += w;
+  for (double w : wd) swd2 += w * w, swd += w;
+  EXPECT_NEAR(mean_cell_per_channel / (swr2 * swd2), 1.0, 1e-5);
+  EXPECT_NEAR(hann_proc->gains().noise_power_gain / (swr2 * swd2), 1.0, 1e-6);
+  EXPECT_NEAR(hann_proc->gains().coherent_power_gain / (swr * swr * swd * swd), 1.0, 1e-6);
+}
+
+// A static reflector (same phase every loop) and a mover on an exact Doppler bin: with clutter
+// removal the static one disappears (to float rounding of its range spectrum) and the mover is
+// untouched (its loop mean is exactly zero on an integer bin). Without it, the static tone's power
+// is exactly the calibrated coherent gain times its amplitude squared.
+TEST(RangeDoppler, ClutterRemovalRemovesStaticKeepsMoving) {
+  const int loops = 32, samples = 64;
+  const auto radar = drn::test::small_radar({1, 4}, loops, samples);
+  drn::RangeDopplerConfig cfg = drn::RangeDopplerConfig::from_radar(radar);
+  EXPECT_FALSE(cfg.clutter_removal);
+  cfg.rigor = drn::FftPlanRigor::kEstimate;
+  // On-bin targets: range bin 10 static, range bin 20 moving with Doppler bin +3. Tones built here
+  // directly as exp(j2pi(k n / Ns + d l / L)) with a per-channel phase.
+  drn::FrameCube stat(cfg.shape), moving(cfg.shape), both(cfg.shape);
+  const double a_static = 1000.0, a_moving = 10.0;
+  for (std::size_t l = 0; l < cfg.shape.loops; ++l)
+    for (std::size_t m = 0; m < cfg.shape.slots; ++m)
+      for (std::size_t r = 0; r < cfg.shape.rx; ++r)
+        for (std::size_t n = 0; n < cfg.shape.samples; ++n) {
+          const double ch = 0.7 * double(m * 4 + r);
+          stat.at(l, m, r, n) = cf32(std::polar(a_static, 2.0 * drn::test::kPi * 10.0 * n / samples + ch));
+          moving.at(l, m, r, n) =
+              cf32(std::polar(a_moving, 2.0 * drn::test::kPi * (20.0 * n / samples + 3.0 * l / loops) - ch));
+          both.at(l, m, r, n) = stat.at(l, m, r, n) + moving.at(l, m, r, n);
+        }
+  drn::RangeDopplerPower p_off, p_on;
+  auto off = drn::make_range_doppler_processor(cfg);
+  off->run(both, p_off);
+  const double cg = off->gains().coherent_power_gain;
+  const std::size_t zero_col = loops / 2;
+  EXPECT_NEAR(p_off.at(10, zero_col) / (8.0 * a_static * a_static * cg), 1.0, 1e-5);
+  EXPECT_NEAR(p_off.at(20, zero_col + 3) / (8.0 * a_moving * a_moving * cg), 1.0, 1e-4);
+
+  cfg.clutter_removal = true;
+  auto on = drn::make_range_doppler_processor(cfg);
+  on->run(both, p_on);
+  const auto ref = drn::test::reference_cube(moving, samples, samples, loops, drn::test::hann(samples),
+                                             drn::test::hann(loops), false);
+  // Residue of the static tone: its range spectrum (|X| = a Ns / 2 at bin 10) is subtracted in
+  // float, leaving ~eps |X| per loop, then summed over loops with the Doppler window.
+  const double static_range_mag = a_static * samples * 0.5;
+  const double tol = 20.0 * kEps * static_range_mag * std::sqrt(double(loops)) +
+                     fft_tolerance(a_moving * std::sqrt(double(loops * samples)), samples * loops);
+  const auto view = on->cube();
+  double max_err = 0.0;
+  for (std::size_t v = 0; v < 8; ++v)
+    for (std::size_t r = 0; r < std::size_t(samples); ++r)
+      for (std::size_t d = 0; d < std::size_t(loops); ++d)
+        max_err = std::max(max_err, std::abs(cd(view.at(v, r, d)) - ref[(v * samples + r) * loops + d]));
+  EXPECT_LT(max_err, tol);
+  EXPECT_LT(p_on.at(10, zero_col), 1e-6 * p_off.at(10, zero_col));
+  EXPECT_NEAR(p_on.at(20, zero_col + 3) / p_off.at(20, zero_col + 3), 1.0, 1e-4);
+
+  drn::RadarConfig with_cr = radar;
+  with_cr.clutter_removal = true;
+  EXPECT_TRUE(drn::RangeDopplerConfig::from_radar(with_cr).clutter_removal);
+}
+
+TEST(RangeDoppler, BinConversions) {
+  const auto radar = drn::test::small_radar({1, 4, 2}, 128, 256);
+  // c fs / (2 S N) = 3e8 * 10e6 / (2 * 10e12 * 256) = 0.5855 m
+  EXPECT_NEAR(drn::range_bin_to_m(radar, 256, 1.0), drn::kSpeedOfLight_mps * 10e6 / (2.0 * 10e12 * 256.0), 1e-12);
+  const double tc = 42e-6;
+  EXPECT_NEAR(drn::doppler_bin_to_mps(radar, 128, -2.0), -2.0 * radar.wavelength_m() / (2.0 * 128 * 3 * tc), 1e-12);
+}
+
+TEST(RangeDoppler, InvalidConfigurationsAreReported) {
+  drn::RangeDopplerConfig cfg;
+  cfg.shape = drn::CubeShape{16, 2, 4, 64};
+  cfg.rigor = drn::FftPlanRigor::kEstimate;
+  auto bad = cfg;
+  bad.range_fft_size = 32;
+  EXPECT_THROW(drn::make_range_doppler_processor(bad), drn::ConfigError);
+  bad = cfg;
+  bad.doppler_fft_size = 17;
+  EXPECT_THROW(drn::make_range_doppler_processor(bad), drn::ConfigError);
+  bad = cfg;
+  bad.shape.rx = 0;
+  EXPECT_THROW(drn::make_range_doppler_processor(bad), drn::ConfigError);
+  auto proc = drn::make_range_doppler_processor(cfg);
+  drn::FrameCube wrong(drn::CubeShape{16, 2, 4, 32});
+  drn::RangeDopplerPower power;
+  EXPECT_THROW(proc->run(wrong, power), drn::InputError);
+  EXPECT_EQ(proc->config().doppler_fft_size, 16u);
+  EXPECT_EQ(proc->config().range_fft_size, 64u);
+}
+
+}  // namespace
