@@ -1,1 +1,10 @@
 # tests of drn::tracking
+drn_add_test(test_tracking_models
+  SOURCES test_measurement_models.cpp test_motion_models.cpp test_chi_square.cpp
+  LIBS drn::tracking)
+drn_add_test(test_tracking_filters
+  SOURCES test_filters.cpp test_consistency.cpp
+  LIBS drn::tracking)
+drn_add_test(test_tracking_tracker
+  SOURCES test_initiation.cpp test_tracker.cpp
+  LIBS drn::tracking)
