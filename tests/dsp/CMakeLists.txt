@@ -3,6 +3,8 @@
 drn_add_test(test_dsp_windows SOURCES test_windows.cpp LIBS drn::dsp)
 drn_add_test(test_dsp_range_doppler SOURCES test_range_doppler.cpp LIBS drn::dsp)
 drn_add_test(test_dsp_tdm_angle SOURCES test_tdm_angle.cpp LIBS drn::dsp)
+drn_add_test(test_dsp_peak_interpolation SOURCES test_peak_interpolation.cpp LIBS drn::dsp)
+drn_add_test(test_dsp_no_alloc SOURCES test_no_alloc.cpp LIBS drn::dsp)
 # chirp-train synthesizer and scenes (helper synth)
 drn_add_test(test_dsp_synthesizer SOURCES test_synthesizer.cpp LIBS drn::dsp)
 drn_add_test(test_dsp_synthesizer_noise SOURCES test_synthesizer_noise.cpp LIBS drn::dsp)
