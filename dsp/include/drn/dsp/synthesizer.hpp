@@ -104,9 +104,8 @@ class ChirpTrainSynthesizer {
   const std::vector<Eigen::Vector3d>& rx_positions_m() const { return rx_; }
 
  private:
-  struct ChirpTone;
-  void add_chirp(const Scene& scene, std::size_t loop, std::size_t slot, double t_s, double t_frame_s,
-                 std::uint64_t chirp_key, FrameCube& out, SynthesisStats& stats);
+  void synthesize_chirp(const Scene& scene, std::size_t total_scatterers, std::size_t loop, std::size_t slot,
+                        double t_s, std::uint64_t chirp_key, FrameCube& out, SynthesisStats& stats);
 
   CubeShape shape_;
   bool complex_adc_ = true;
@@ -119,10 +118,10 @@ class ChirpTrainSynthesizer {
   std::size_t total_tx_slots_ = 0;  ///< sum over slots of the TX count
 
   // scratch, sized at construction (and when a scene has more scatterers than before)
-  std::vector<ScattererState> states_;
+  std::vector<ScattererState> states_;              ///< at the chirp's time
+  std::vector<ScattererState> frame_start_states_;  ///< at t_frame (range migration off)
   std::vector<std::complex<double>> gains_;  ///< per scatterer complex gain of this frame (Swerling)
-  AlignedVector<float> acc_re_, acc_im_;     ///< one chirp of one RX channel, planar
-  AlignedVector<float> noise_re_, noise_im_;
+  AlignedVector<float> acc_re_, acc_im_;     ///< one chirp of every RX channel, planar [rx][sample]
   AlignedVector<float> pn_re_, pn_im_;       ///< phase-noise factor of one scatterer along the chirp
   std::vector<double> pn_walk_;              ///< LO phase increments of one chirp
 };
