@@ -10,6 +10,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "drn/data/errors.hpp"
@@ -22,22 +23,77 @@ namespace {
 
 using detail::ConfigPart;
 
-// A .cfg unit: SI value = cfg value x multiplier / divisor. Powers of ten are exact doubles, so
-// one exact operation converts (5 us -> 5 / 1e6 is the double nearest to 5e-6, which a
-// multiplication by the inexact 1e-6 would not always give).
+// A .cfg unit is a power of ten: SI value = cfg value x 10^exponent. The conversion is done on
+// the decimal text (mantissa, exponent + unit exponent), so the SI value is the double nearest
+// to the decimal number written (5 us is exactly the double 5e-6), and every double has a text
+// that reads back to it (to_ti_cfg round-trips exactly).
 struct CfgUnit {
-  double multiplier = 1.0;
-  double divisor = 1.0;
-  double to_si(double v) const { return v * multiplier / divisor; }
-  double from_si(double v) const { return v * divisor / multiplier; }
+  int exponent = 0;
 };
-constexpr CfgUnit kGHz{1e9, 1.0};
-constexpr CfgUnit kMHz{1e6, 1.0};
-constexpr CfgUnit kUs{1.0, 1e6};
-constexpr CfgUnit kMs{1.0, 1e3};
-constexpr CfgUnit kMHzPerUs{1e12, 1.0};
-constexpr CfgUnit kKsps{1e3, 1.0};
-constexpr CfgUnit kPlain{1.0, 1.0};
+constexpr CfgUnit kGHz{9};
+constexpr CfgUnit kMHz{6};
+constexpr CfgUnit kUs{-6};
+constexpr CfgUnit kMs{-3};
+constexpr CfgUnit kMHzPerUs{12};
+constexpr CfgUnit kKsps{3};
+constexpr CfgUnit kPlain{0};
+
+/// SI value of a decimal token already checked to be a finite number; nullopt when the scaled
+/// value is not finite.
+std::optional<double> decimal_to_si(std::string_view token, CfgUnit unit) {
+  std::string text(token);
+  long long exponent = unit.exponent;
+  if (const auto e = text.find_first_of("eE"); e != std::string::npos) {
+    long long written = 0;
+    const char* first = text.data() + e + 1;
+    if (*first == '+') ++first;
+    const auto [ptr, ec] = std::from_chars(first, text.data() + text.size(), written);
+    if (ec != std::errc() || ptr != text.data() + text.size()) return std::nullopt;
+    exponent += written;
+    text.resize(e);
+  }
+  if (exponent < -100000 || exponent > 100000) return std::nullopt;
+  text += "e" + std::to_string(exponent);
+  const double v = std::strtod(text.c_str(), nullptr);
+  if (!std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+/// Shortest decimal text t, in `unit`, with decimal_to_si(t) == value; plain notation (no
+/// exponent: TI's CLI parses with atof/atoi).
+std::string si_to_decimal(double value, CfgUnit unit) {
+  char buf[64];
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*e", digits - 1, value);
+    std::string sci = buf;
+    std::string sign;
+    if (sci[0] == '-') {
+      sign = "-";
+      sci.erase(0, 1);
+    }
+    const auto e = sci.find('e');
+    std::string mantissa = sci.substr(0, e);
+    mantissa.erase(std::remove(mantissa.begin(), mantissa.end(), '.'), mantissa.end());  // D, `digits` long
+    // value = D x 10^shift in the unit.
+    const int shift = std::stoi(sci.substr(e + 1)) - (digits - 1) - unit.exponent;
+    std::string out;
+    if (shift >= 0) {
+      out = mantissa + std::string(static_cast<std::size_t>(shift), '0');
+    } else if (-shift < digits) {
+      out = mantissa.substr(0, digits + shift) + "." + mantissa.substr(digits + shift);
+    } else {
+      out = "0." + std::string(static_cast<std::size_t>(-shift - digits), '0') + mantissa;
+    }
+    if (out.find('.') != std::string::npos) {
+      while (out.back() == '0') out.pop_back();
+      if (out.back() == '.') out.pop_back();
+    }
+    if (out.empty()) out = "0";
+    out = (out == "0" ? "" : sign) + out;
+    if (decimal_to_si(out, unit) == value) return out;
+  }
+  return detail::exact_decimal(value);  // not reached for finite values
+}
 
 // A .cfg larger than this is not a radar configuration (TI's largest demo files are a few kB).
 constexpr std::size_t kMaxCfgBytes = 1 << 20;
@@ -296,16 +352,18 @@ class CfgParser {
     return line.command + " argument " + std::to_string(i + 1) + " (" + ti_name + ")";
   }
 
-  double real(const CfgLine& line, std::size_t i, const char* ti_name, CfgUnit scale, const char* unit) const {
+  double real(const CfgLine& line, std::size_t i, const char* ti_name, CfgUnit unit, const char* unit_name) const {
     std::string_view t = line.args[i];
     if (t.size() > 1 && t[0] == '+') t.remove_prefix(1);
     double v = 0;
     const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (ec != std::errc() || ptr != t.data() + t.size() || !std::isfinite(v)) {
+    std::optional<double> si;
+    if (ec == std::errc() && ptr == t.data() + t.size() && std::isfinite(v)) si = decimal_to_si(t, unit);
+    if (!si) {
       fail(line, arg_place(line, i, ti_name) + " = \"" + shown(line.args[i]) + "\": expected a finite number" +
-                     (unit[0] ? std::string(" in ") + unit : std::string()));
+                     (unit_name[0] ? std::string(" in ") + unit_name : std::string()));
     }
-    return scale.to_si(v);
+    return *si;
   }
 
   long long integer(const CfgLine& line, std::size_t i, const char* ti_name, long long lo, long long hi) const {
@@ -457,21 +515,7 @@ class CfgParser {
   RadarConfig config_;
 };
 
-/// Text `t` such that unit.to_si(strtod(t)) == value exactly, so that to_ti_cfg round-trips;
-/// integers are written without an exponent (TI's parsers use atoi for integer arguments).
-std::string scaled(double value, CfgUnit unit) {
-  char buf[64];
-  const double x = unit.from_si(value);
-  if (std::fabs(x) < 1e15 && std::nearbyint(x) == x) {
-    std::snprintf(buf, sizeof buf, "%.0f", x);
-    if (unit.to_si(std::strtod(buf, nullptr)) == value) return buf;
-  }
-  for (int precision = 1; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof buf, "%.*g", precision, x);
-    if (unit.to_si(std::strtod(buf, nullptr)) == value) return buf;
-  }
-  return detail::exact_decimal(x);
-}
+std::string scaled(double value, CfgUnit unit) { return si_to_decimal(value, unit); }
 
 }  // namespace
 
