@@ -1,0 +1,242 @@
+// Tracker: initiation (range + bearing, range-only with three radars), confirmation, false alarms,
+// loss after a long NLOS gap and re-initiation, delayed measurements applied at their own time
+// (exactly equal to in-order filtering), invalid measurements rejected at the door.
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "drn/tracking/tracker.hpp"
+#include "tracking_test_support.hpp"
+
+namespace drn::tracking {
+namespace {
+
+constexpr double kDt = 0.5;
+
+std::vector<SensorState> four_radars() {
+  return {test::fixed_sensor(70, 0, 55), test::fixed_sensor(-35, 60, 40), test::fixed_sensor(-35, -60, 65),
+          test::fixed_sensor(5, 10, 90)};
+}
+
+// Truth of a target under the NCV model with q, sampled slot by slot.
+std::vector<StateVector> truth_track(int steps, double q, std::uint64_t seed) {
+  test::Gaussian g(seed);
+  const NearlyConstantVelocityModel m(q);
+  StateVector x;
+  x << 0.0, 0.0, 20.0, 1.5, 0.5, 0.0;
+  std::vector<StateVector> out = {x};
+  for (int k = 1; k < steps; ++k) out.push_back(x = test::propagate_truth(m, x, kDt, g));
+  return out;
+}
+
+TrackerConfig config_for(double q) {
+  TrackerConfig c;
+  c.motion_noise = q;
+  return c;
+}
+
+TEST(Tracker, InitiatesFromRangeAndBearingAndConfirms) {
+  const auto truth = truth_track(40, 0.05, 51);
+  test::Gaussian g(52);
+  Tracker tr(config_for(0.05));
+  const test::Sigmas sig{1.0, 0.02, 0.05};
+  for (int k = 0; k < 40; ++k) {
+    tr.add(test::measure(truth[k], four_radars()[0], 0, k * kDt, kRangeBit | kBearingBits, sig, g));
+    const TrackEstimate& e = tr.step(k * kDt);
+    if (k == 0) EXPECT_EQ(e.status, TrackStatus::kTentative);
+    if (k >= 2) EXPECT_EQ(e.status, TrackStatus::kConfirmed) << k;  // confirm_hits = 3
+  }
+  EXPECT_EQ(tr.counters().initiations, 1u);
+  // Final error within the 99.9 % NEES gate of the filter's own covariance (independent draw).
+  EXPECT_LT(test::nees(truth.back(), tr.estimate().x, tr.estimate().P), 22.46);
+}
+
+TEST(Tracker, RangeOnlyNeedsThreeRadars) {
+  const auto truth = truth_track(30, 0.05, 53);
+  test::Gaussian g(54);
+  const test::Sigmas sig{1.0, 0.0, 0.0};
+  Tracker two(config_for(0.05)), three(config_for(0.05));
+  const auto radars = four_radars();
+  for (int k = 0; k < 30; ++k) {
+    for (int s = 0; s < 3; ++s) {
+      const RadarMeasurement z = test::measure(truth[k], radars[s], s, k * kDt, kRangeBit, sig, g);
+      if (s < 2) two.add(z);
+      three.add(z);
+    }
+    two.step(k * kDt);
+    three.step(k * kDt);
+  }
+  EXPECT_EQ(two.estimate().status, TrackStatus::kNone);
+  EXPECT_EQ(two.counters().initiations, 0u);
+  EXPECT_EQ(three.estimate().status, TrackStatus::kConfirmed);
+  EXPECT_LT(test::nees(truth.back(), three.estimate().x, three.estimate().P), 22.46);
+}
+
+TEST(Tracker, FalseAlarmsAreRejectedByTheGate) {
+  // Three radars with range + bearing; every frame holds the target and 3 false alarms uniform in a
+  // 200 m x 200 m x 60 m box. The track must stay on the target and the clutter be counted.
+  const int steps = 80;
+  const auto truth = truth_track(steps, 0.05, 55);
+  test::Gaussian g(56);
+  const test::Sigmas sig{1.0, 0.02, 0.05};
+  Tracker tr(config_for(0.05));
+  const auto radars = four_radars();
+  double e2 = 0.0;
+  int counted = 0;
+  for (int k = 0; k < steps; ++k) {
+    for (int s = 0; s < 3; ++s) {
+      tr.add(test::measure(truth[k], radars[s], s, k * kDt, kRangeBit | kBearingBits, sig, g));
+      for (int c = 0; c < 3; ++c) {
+        StateVector clutter = StateVector::Zero();
+        clutter.head<3>() << 200.0 * (g.uniform() - 0.5), 200.0 * (g.uniform() - 0.5), 60.0 * g.uniform();
+        tr.add(test::measure(clutter, radars[s], s, k * kDt, kRangeBit | kBearingBits, sig, g));
+      }
+    }
+    const TrackEstimate& e = tr.step(k * kDt);
+    if (k >= 10) {
+      EXPECT_EQ(e.status, TrackStatus::kConfirmed) << k;
+      e2 += (e.x.head<3>() - truth[k].head<3>()).squaredNorm();
+      ++counted;
+    }
+  }
+  const double rmse = std::sqrt(e2 / counted);
+  std::printf("[ clutter ] position RMSE %.3f m, false alarms counted %llu of %d clutter detections\n", rmse,
+              static_cast<unsigned long long>(tr.counters().false_alarms), 9 * steps);
+  // Without clutter the position RMSE of this geometry is ~0.6 m (three 1 m ranges, 0.02 rad at ~70 m);
+  // 2 m allows a few wrong associations but not a track on clutter (clutter is tens of metres away).
+  EXPECT_LT(rmse, 2.0);
+  // Clutter after the track exists: 3 per frame, 3 frames per step; at most a handful were used.
+  EXPECT_GE(tr.counters().false_alarms, static_cast<std::uint64_t>(0.95 * 9 * (steps - 1)));
+  EXPECT_EQ(tr.counters().initiations, 1u);
+}
+
+TEST(Tracker, LostAfterLongNlosGapThenReinitiated) {
+  const int steps = 120;
+  const auto truth = truth_track(steps, 0.05, 57);
+  test::Gaussian g(58);
+  const test::Sigmas sig{1.0, 0.02, 0.05};
+  TrackerConfig cfg = config_for(0.05);
+  cfg.lost_after_s = 10.0;
+  Tracker tr(cfg);
+  const auto radars = four_radars();
+  bool was_lost = false;
+  for (int k = 0; k < steps; ++k) {
+    const bool nlos = k >= 20 && k < 60;  // 20 s without any measurement
+    if (!nlos)
+      for (int s = 0; s < 2; ++s) tr.add(test::measure(truth[k], radars[s], s, k * kDt, kRangeBit | kBearingBits, sig, g));
+    const TrackEstimate& e = tr.step(k * kDt);
+    if (k == 19) EXPECT_EQ(e.status, TrackStatus::kConfirmed);
+    if (k == 35) EXPECT_EQ(e.status, TrackStatus::kConfirmed);  // 7.5 s into the gap: still coasting
+    if (k == 59) {
+      EXPECT_EQ(e.status, TrackStatus::kLost);
+      was_lost = true;
+    }
+  }
+  EXPECT_TRUE(was_lost);
+  EXPECT_EQ(tr.counters().losses, 1u);
+  EXPECT_EQ(tr.counters().initiations, 2u);
+  EXPECT_EQ(tr.estimate().track_id, 2u);
+  EXPECT_EQ(tr.estimate().status, TrackStatus::kConfirmed);
+  EXPECT_LT(test::nees(truth.back(), tr.estimate().x, tr.estimate().P), 22.46);
+}
+
+TEST(Tracker, DelayedMeasurementsAtTheirOwnTimeEqualInOrderFiltering) {
+  // Radar 0 (own, range + bearing) arrives at once; radars 1..3 (range + Doppler) arrive 1, 2 and 3
+  // slots late, as over 1-3 hops. After the last arrivals the re-filtering tracker must hold exactly
+  // the estimate of a tracker that got every measurement at its own slot: same operations in the
+  // same order, so equal up to rounding (1e-9 relative).
+  const int steps = 40;
+  const auto truth = truth_track(steps, 0.1, 59);
+  test::Gaussian g(60);
+  const test::Sigmas sig{1.0, 0.02, 0.05};
+  const auto radars = four_radars();
+  std::vector<std::vector<RadarMeasurement>> z(steps);
+  for (int k = 0; k < steps; ++k)
+    for (int s = 0; s < 4; ++s)
+      z[k].push_back(test::measure(truth[k], radars[s], s, k * kDt, s == 0 ? (kRangeBit | kBearingBits) : (kRangeBit | kRadialVelocityBit), sig, g));
+  for (FilterKind kind : {FilterKind::kEkf, FilterKind::kUkf}) {
+    TrackerConfig cfg = config_for(0.1);
+    cfg.filter = kind;
+    Tracker in_order(cfg), delayed(cfg);
+    for (int k = 0; k < steps + 3; ++k) {
+      for (int s = 0; s < 4; ++s) {
+        if (k < steps) in_order.add(z[k][s]);
+        const int src = k - s;  // radar s is s slots late
+        if (src >= 0 && src < steps) delayed.add(z[src][s]);
+      }
+      in_order.step(k * kDt);
+      delayed.step(k * kDt);
+    }
+    const TrackEstimate& a = in_order.estimate();
+    const TrackEstimate& b = delayed.estimate();
+    ASSERT_EQ(a.status, TrackStatus::kConfirmed);
+    ASSERT_EQ(b.status, TrackStatus::kConfirmed);
+    std::printf("[ delayed %s ] |x_delayed - x_in_order| = %.3g (|x| = %.3g), refilters %llu\n",
+                kind == FilterKind::kEkf ? "EKF" : "UKF", (a.x - b.x).norm(), a.x.norm(),
+                static_cast<unsigned long long>(delayed.counters().refilters));
+    EXPECT_LT((a.x - b.x).norm(), 1e-9 * a.x.norm()) << (kind == FilterKind::kEkf ? "EKF" : "UKF");
+    EXPECT_LT((a.P - b.P).norm(), 1e-9 * a.P.norm());
+    EXPECT_GT(delayed.counters().refilters, 0u);
+    EXPECT_EQ(delayed.counters().associated, in_order.counters().associated);
+    EXPECT_GT(delayed.counters().delayed_applied, 0u);
+    // The slot-0 measurements of radars 1..3 predate the track (initiated at slot 0): too old for both.
+    EXPECT_EQ(delayed.counters().rejected_too_old, 3u);
+  }
+}
+
+TEST(Tracker, MeasurementsOlderThanTheHistoryAreDroppedAndCounted) {
+  const auto truth = truth_track(30, 0.05, 61);
+  test::Gaussian g(62);
+  const test::Sigmas sig{1.0, 0.02, 0.05};
+  TrackerConfig cfg = config_for(0.05);
+  cfg.history_s = 2.0;
+  Tracker tr(cfg);
+  const auto radars = four_radars();
+  for (int k = 0; k < 30; ++k) {
+    tr.add(test::measure(truth[k], radars[0], 0, k * kDt, kRangeBit | kBearingBits, sig, g));
+    tr.step(k * kDt);
+  }
+  const StateVector x = tr.estimate().x;
+  tr.add(test::measure(truth[20], radars[1], 1, 20 * kDt, kRangeBit | kBearingBits, sig, g));  // 4.5 s old
+  tr.step(29 * kDt);
+  EXPECT_EQ(tr.counters().rejected_too_old, 1u);
+  EXPECT_EQ(tr.estimate().x, x);
+}
+
+TEST(Tracker, InvalidMeasurementsAreRejectedAndCountedWithTheTrackUntouched) {
+  const auto truth = truth_track(10, 0.05, 63);
+  test::Gaussian g(64);
+  const test::Sigmas sig{1.0, 0.02, 0.05};
+  Tracker tr(config_for(0.05));
+  for (int k = 0; k < 10; ++k) {
+    tr.add(test::measure(truth[k], four_radars()[0], 0, k * kDt, kRangeBit | kBearingBits, sig, g));
+    tr.step(k * kDt);
+  }
+  const TrackEstimate before = tr.estimate();
+  RadarMeasurement z = test::measure(truth[9], four_radars()[1], 1, 9 * kDt, kRangeBit | kBearingBits, sig, g);
+  RadarMeasurement nan_value = z, inf_value = z, zero_var = z, neg_var = z;
+  nan_value.value[0] = std::numeric_limits<double>::quiet_NaN();
+  inf_value.value[2] = std::numeric_limits<double>::infinity();
+  zero_var.variance[1] = 0.0;
+  neg_var.variance[0] = -1.0;
+  for (const RadarMeasurement& bad : {nan_value, inf_value, zero_var, neg_var}) tr.add(bad);
+  tr.step(9 * kDt);
+  EXPECT_EQ(tr.counters().rejected_invalid, 4u);
+  EXPECT_EQ(tr.estimate().x, before.x);
+  EXPECT_EQ(tr.estimate().P, before.P);
+  EXPECT_EQ(tr.filter().health().rejected_invalid, 0u);  // never reached the filter
+}
+
+TEST(Tracker, ConfigCheckNamesTheBadField) {
+  TrackerConfig c;
+  EXPECT_EQ(c.check(), "");
+  c.gate_probability = 1.5;
+  EXPECT_NE(c.check().find("gate_probability = 1.5"), std::string::npos);
+  EXPECT_THROW(Tracker{c}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace drn::tracking
