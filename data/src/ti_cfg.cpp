@@ -62,6 +62,7 @@ std::optional<double> decimal_to_si(std::string_view token, CfgUnit unit) {
 /// Shortest decimal text t, in `unit`, with decimal_to_si(t) == value; plain notation (no
 /// exponent: TI's CLI parses with atof/atoi).
 std::string si_to_decimal(double value, CfgUnit unit) {
+  if (value == 0) return "0";
   char buf[64];
   for (int digits = 1; digits <= 17; ++digits) {
     std::snprintf(buf, sizeof buf, "%.*e", digits - 1, value);

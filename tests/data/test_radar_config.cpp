@@ -536,7 +536,10 @@ TEST(TiCfgWriter, RoundTripOfDefaultAndFractionalConfigs) {
   const std::string written = drn::to_ti_cfg(a);
   const RadarConfig b = drn::parse_ti_cfg(written, "written.cfg");
   expect_same(a, b, false);
+  // The writer gives TI's plain notation, in TI's units.
   EXPECT_HAS(written, "profileCfg 0 77 10 5 32 0 0 10 1 256 10000 0 0 30\n");
+  EXPECT_HAS(written, "chirpCfg 1 1 0 0 0 0 0 4\n");
+  EXPECT_HAS(written, "frameCfg 0 2 128 0 100 1 0\n");
 
   std::string text = replace_line(kBase, 4, "profileCfg 2 77.123456789 7.1 6.3 68.77 1 0 29.9821 2.33 230 4123 2 3 42");
   text = replace_line(text, 5, "chirpCfg 0 0 2 0 0 0 0 1");
@@ -544,7 +547,10 @@ TEST(TiCfgWriter, RoundTripOfDefaultAndFractionalConfigs) {
   text = replace_line(text, 7, "chirpCfg 2 2 2 0 0 0 0 2");
   text = replace_line(text, 8, "frameCfg 0 2 77 12 33.3333 2 0.125");
   const RadarConfig c = drn::parse_ti_cfg(text, "frac.cfg");
-  expect_same(c, drn::parse_ti_cfg(drn::to_ti_cfg(c), "frac2.cfg"), false);
+  const std::string frac = drn::to_ti_cfg(c);
+  EXPECT_HAS(frac, "profileCfg 2 77.123456789 7.1 6.3 68.77 1 0 29.9821 2.33 230 4123 2 3 42\n");
+  EXPECT_HAS(frac, "frameCfg 0 2 77 12 33.3333 2 0.125\n");
+  expect_same(c, drn::parse_ti_cfg(frac, "frac2.cfg"), false);
 }
 
 TEST(TiCfgWriter, RandomValidConfigsRoundTripExactly) {
