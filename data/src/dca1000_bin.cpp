@@ -295,7 +295,7 @@ std::size_t detect_payload_bytes(detail::InputFile& in, const PacketHeader& firs
   throw InputError("packet recording '" + in.name() + "': cannot detect the payload size (no header within " +
                    std::to_string(kMaxPayloadBytes) + " bytes continues the first one, sequence " +
                    std::to_string(first.sequence) + ", byte count " + std::to_string(first.byte_count) +
-                   "); give the payload size explicitly");
+                   "); give the payload size explicitly (drn convert --packet-bytes)");
 }
 
 std::string run_text(const LostPacketRun& r) {
