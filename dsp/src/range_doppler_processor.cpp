@@ -138,27 +138,23 @@ class FftwRangeDopplerProcessor final : public RangeDopplerProcessor {
         const float* __restrict src = reinterpret_cast<const float*>(range_out_.data() + v * out_row_ + r0);
         // Transpose [loop][range] -> [range][loop].
         if (cfg_.clutter_removal) {
-          float* __restrict sum = clutter_sum_.data();
-          std::fill(sum, sum + 2 * t, 0.0f);
+          // Pass 1: loop mean per range bin (reads stay in the tile's few cache lines per loop).
+          float* __restrict mean = clutter_sum_.data();
+          std::fill(mean, mean + 2 * t, 0.0f);
           for (std::size_t l = 0; l < loops_; ++l) {
-            const float* s = src + l * loop_stride_floats;
-            for (std::size_t j = 0; j < t; ++j) {
-              tile[j * 2 * nd_ + 2 * l] = s[2 * j];
-              tile[j * 2 * nd_ + 2 * l + 1] = s[2 * j + 1];
-              sum[2 * j] += s[2 * j];
-              sum[2 * j + 1] += s[2 * j + 1];
-            }
+            const float* __restrict s = src + l * loop_stride_floats;
+            for (std::size_t j = 0; j < 2 * t; ++j) mean[j] += s[j];
           }
           const float inv_l = 1.0f / static_cast<float>(loops_);
-          for (std::size_t j = 0; j < t; ++j) {
-            float* __restrict row = tile + j * 2 * nd_;
-            const float mr = sum[2 * j] * inv_l;
-            const float mi = sum[2 * j + 1] * inv_l;
-            for (std::size_t l = 0; l < loops_; ++l) {
-              row[2 * l] = (row[2 * l] - mr) * wd[2 * l];
-              row[2 * l + 1] = (row[2 * l + 1] - mi) * wd[2 * l + 1];
+          for (std::size_t j = 0; j < 2 * t; ++j) mean[j] *= inv_l;
+          // Pass 2: transpose with the mean removed and the window applied.
+          for (std::size_t l = 0; l < loops_; ++l) {
+            const float* __restrict s = src + l * loop_stride_floats;
+            const float wl = wd[2 * l];
+            for (std::size_t j = 0; j < t; ++j) {
+              tile[j * 2 * nd_ + 2 * l] = (s[2 * j] - mean[2 * j]) * wl;
+              tile[j * 2 * nd_ + 2 * l + 1] = (s[2 * j + 1] - mean[2 * j + 1]) * wl;
             }
-            std::fill(row + 2 * loops_, row + 2 * nd_, 0.0f);
           }
         } else {
           for (std::size_t l = 0; l < loops_; ++l) {
@@ -169,9 +165,9 @@ class FftwRangeDopplerProcessor final : public RangeDopplerProcessor {
               tile[j * 2 * nd_ + 2 * l + 1] = s[2 * j + 1] * wl;
             }
           }
-          if (nd_ > loops_) {
-            for (std::size_t j = 0; j < t; ++j) std::fill(tile + j * 2 * nd_ + 2 * loops_, tile + (j + 1) * 2 * nd_, 0.0f);
-          }
+        }
+        if (nd_ > loops_) {
+          for (std::size_t j = 0; j < t; ++j) std::fill(tile + j * 2 * nd_ + 2 * loops_, tile + (j + 1) * 2 * nd_, 0.0f);
         }
         auto* ct = reinterpret_cast<fftwf_complex*>(tile);
         fftwf_execute_dft(t == tile_ ? doppler_plan_ : doppler_plan_rem_, ct, ct);
