@@ -75,6 +75,29 @@ Tracker::Tracker(const TrackerConfig& config) : config_(config) {
   for (int d = 1; d <= kMaxMeasurementDim; ++d) gate_[static_cast<std::size_t>(d)] = chi_square_quantile(config_.gate_probability, d);
 }
 
+Tracker::Tracker(const Tracker& o)
+    : config_(o.config_), filter_(o.filter_->clone()), book_(o.book_), pending_(o.pending_), incoming_(o.incoming_),
+      history_(o.history_), merged_(o.merged_), init_buffer_(o.init_buffer_), checkpoints_(o.checkpoints_),
+      replay_times_(o.replay_times_), gate_(o.gate_), estimate_(o.estimate_), counters_(o.counters_),
+      next_order_(o.next_order_), last_step_s_(o.last_step_s_) {
+  // Copies keep the reserved capacities of the original's buffers (vector copies do not).
+  pending_.reserve(o.pending_.capacity());
+  incoming_.reserve(o.incoming_.capacity());
+  history_.reserve(o.history_.capacity());
+  merged_.reserve(o.merged_.capacity());
+  init_buffer_.reserve(o.init_buffer_.capacity());
+  checkpoints_.reserve(o.checkpoints_.capacity());
+  replay_times_.reserve(o.replay_times_.capacity());
+}
+
+Tracker& Tracker::operator=(const Tracker& o) {
+  if (this != &o) {
+    Tracker copy(o);
+    *this = std::move(copy);
+  }
+  return *this;
+}
+
 void Tracker::add(const RadarMeasurement& z) {
   ++counters_.received;
   if (check_measurement(z) != MeasurementFault::kNone) {

@@ -94,6 +94,11 @@ class Tracker {
  public:
   /// Throws std::invalid_argument with config.check()'s message if the configuration is invalid.
   explicit Tracker(const TrackerConfig& config);
+  Tracker(const Tracker& other);  ///< deep copy (the filter is cloned)
+  Tracker& operator=(const Tracker& other);
+  Tracker(Tracker&&) noexcept = default;
+  Tracker& operator=(Tracker&&) noexcept = default;
+  ~Tracker() = default;
 
   /// Queues measurements for the next step (own or relayed, any order). Invalid ones are counted and
   /// dropped here.
