@@ -14,6 +14,11 @@ namespace drn {
 namespace {
 
 constexpr double kSameSpot = 1e-9;  // half-wavelengths: positions closer than this coincide
+// A board's pitch is half a wavelength at one design frequency only; positions given in metres
+// are half-wavelengths of the configured band centre, e.g. 1.002 for a 77 GHz layout at 77.2 GHz.
+// Pitches within 5 % of one half-wavelength count as the azimuth ULA (grating lobes stay outside
+// +-60 deg for d <= 1.07 lambda/2 at 60 deg; 5 % keeps inside that).
+constexpr double kUlaPitchTolerance = 0.05;
 
 /// Phase centre (half-wavelengths) of the TX antennas of `mask`: their mean (one antenna: itself).
 std::pair<double, double> tx_centre(const AntennaGeometry& g, std::uint32_t mask) {
@@ -106,7 +111,7 @@ DerivedFigures derive_figures(const RadarConfig& c) {
              hs.end());
     int run = hs.empty() ? 0 : 1, best = run;
     for (std::size_t i = 1; i < hs.size(); ++i) {
-      run = std::fabs(hs[i] - hs[i - 1] - 1.0) < kSameSpot ? run + 1 : 1;
+      run = std::fabs(hs[i] - hs[i - 1] - 1.0) < kUlaPitchTolerance ? run + 1 : 1;
       best = std::max(best, run);
     }
     // Prefer the longer run; on a tie, the row nearer v = 0.
@@ -203,7 +208,7 @@ std::string format_info(const RadarConfig& c) {
   }
   row("elements", std::to_string(d.virtual_elements) + " virtual (" + std::to_string(c.num_slots()) + " slots x " +
                       std::to_string(rx.size()) + " rx: " + antennas(c.rx_mask, "RX") + ")");
-  row("azimuth ULA", std::to_string(d.azimuth_ula_elements) + " elements at half-wavelength spacing (row v = " +
+  row("azimuth ULA", std::to_string(d.azimuth_ula_elements) + " elements at half-wavelength spacing (+-5 %, row v = " +
                          g4(d.azimuth_ula_row_v) + ")");
   row("elevated", std::to_string(d.elevated_elements) + " elements off that row" +
                       (d.overlapping_elements ? ", " + std::to_string(d.overlapping_elements) + " overlapping" : ""));

@@ -673,6 +673,34 @@ TEST(RadarJson, ExplicitAntennasInHalfWavelengthsAndMetres) {
   EXPECT_REL(m.geometry.rx_h[1], 0.002 / (lambda / 2));
 }
 
+TEST(RadarJson, AzimuthUlaAcceptsPitchWithinFivePercent) {
+  // RX pitch 1.04 half-wavelengths is inside the 5 % tolerance, 1.06 is not (then no two
+  // neighbours form a ULA pair and the longest run is a single element).
+  const auto ula = [](const std::string& pitch) {
+    const std::string rx = "[[0,0],[" + pitch + ",0]]";
+    return drn::derive_figures(drn::parse_radar_json(explicit_json("half_wavelength", "[[0,0],[9,0]]", rx), "p.json"))
+        .azimuth_ula_elements;
+  };
+  EXPECT_EQ(ula("1.04"), 2);
+  EXPECT_EQ(ula("1.06"), 1);
+  // The example with positions in metres: 1.95 mm pitch at a 77.004 GHz band centre is
+  // 1.95e-3 / (c / 77.004e9 / 2) = 1.0017 half-wavelengths: an 8-element ULA.
+  const auto d = drn::derive_figures(drn::load_radar("configs/ula_2tx4rx_explicit.json"));
+  EXPECT_EQ(d.azimuth_ula_elements, 8);
+  EXPECT_NEAR(d.virtual_h[1], 1.95e-3 / (c0 / (76.5e9 + 30e12 * (4e-6 + 512 / (2 * 20e6))) / 2), 1e-12);
+}
+
+TEST(RadarConfigs, EveryExampleInConfigsLoads) {
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator("configs")) {
+    const auto ext = entry.path().extension();
+    if (ext != ".cfg" && ext != ".json") continue;
+    EXPECT_NO_THROW(drn::derive_figures(drn::load_radar(entry.path()))) << entry.path();
+    ++n;
+  }
+  EXPECT_GE(n, 4);
+}
+
 TEST(RadarJsonErrors, MasksNamingAntennasTheGeometryLacks) {
   // Two TX masks but one TX antenna listed.
   const auto m = json_error_of(explicit_json("half_wavelength", "[[0,0]]", "[[0,0],[1,0]]"));

@@ -160,7 +160,7 @@ struct DerivedFigures {
   double frame_active_time_s;       ///< L M Tc
   double frame_duty_cycle;          ///< active / period
   int virtual_elements;
-  int azimuth_ula_elements;         ///< elements of the longest row at half-wavelength spacing
+  int azimuth_ula_elements;         ///< longest run in one row at half-wavelength pitch (+-5 %)
   std::vector<double> virtual_h, virtual_v;  ///< in half-wavelengths, slot-major, then rx
   // ---- added with the config reader (additive) ----
   double sampled_bandwidth_hz = 0;  ///< B = S Ns / fs; range_resolution_m = c / (2 B)
