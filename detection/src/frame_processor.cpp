@@ -1,0 +1,211 @@
+// The per-frame chain (see frame_processor.hpp) and its multi-threaded driver.
+#include "drn/detection/frame_processor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <numbers>
+#include <thread>
+
+#include "drn/data/errors.hpp"
+#include "drn/detection/peaks.hpp"
+
+namespace drn {
+
+FrameProcessor::FrameProcessor(const RadarConfig& radar, const ProcessingOptions& options)
+    : radar_(radar), options_(options) {
+  if (options.range_zero_pad < 1 || options.doppler_zero_pad < 1)
+    throw ConfigError("zero padding factors must be >= 1 (range " + std::to_string(options.range_zero_pad) +
+                      ", Doppler " + std::to_string(options.doppler_zero_pad) + ")");
+  if (options.max_detections < 1) throw ConfigError("max_detections must be >= 1");
+  const CubeShape shape = radar.cube_shape();
+  RangeDopplerConfig rc = RangeDopplerConfig::from_radar(radar);
+  rc.range_window = options.range_window;
+  rc.doppler_window = options.doppler_window;
+  rc.range_fft_size = shape.samples * options.range_zero_pad;
+  rc.doppler_fft_size = (shape.loops + shape.loops % 2) * options.doppler_zero_pad;
+  if (options.clutter_removal >= 0) rc.clutter_removal = options.clutter_removal == 1;
+  rc.rigor = options.rigor;
+  rc.wisdom_file = options.wisdom_file;
+  rd_ = make_range_doppler_processor(rc);
+  const std::size_t R = rd_->range_bins(), D = rd_->doppler_bins();
+  power_.resize(R, D);
+
+  CfarParams cp = options.cfar;
+  cp.integrated_channels = static_cast<int>(rd_->virtual_channels());
+  cfar_ = std::make_unique<CfarDetector>(cp, R, D);
+  hits_.reserve(R * D);
+  peaks_.reserve(R * D);
+  mask_.assign(R * D, 0);
+
+  array_ = make_virtual_array(radar);
+  tdm_ = std::make_unique<TdmCompensator>(radar, array_);
+  angle_ = std::make_unique<AngleFftEstimator>(array_, options.angle);
+  snapshot_.resize(array_.size());
+  compensated_.resize(array_.size());
+
+  range_window_ = make_window(options.range_window, shape.samples);
+  doppler_window_ = make_window(options.doppler_window, shape.loops);
+  range_interp_ = std::make_unique<PeakInterpolator>(range_window_, rd_->config().range_fft_size);
+  doppler_interp_ = std::make_unique<PeakInterpolator>(doppler_window_, rd_->config().doppler_fft_size);
+  range_var_ = std::make_unique<InterpolatorVariance>(range_window_, rd_->config().range_fft_size);
+  doppler_var_ = std::make_unique<InterpolatorVariance>(doppler_window_, rd_->config().doppler_fft_size);
+  range_moments_ = window_moments(range_window_);
+  doppler_moments_ = window_moments(doppler_window_);
+  // The azimuth taper as AngleFftEstimator applies it: window over the aperture, sampled at each
+  // element's position.
+  const auto aw = make_window(options.angle.window, array_.azimuth_aperture());
+  std::vector<float> element_w;
+  std::vector<double> element_h;
+  for (int h : array_.azimuth_h) {
+    element_w.push_back(aw[static_cast<std::size_t>(h - array_.azimuth_h.front())]);
+    element_h.push_back(h);
+    main_row_mean_h_ += h;
+  }
+  main_row_mean_h_ /= std::max<std::size_t>(1, array_.azimuth_h.size());
+  azimuth_moments_ = window_moments(element_w, element_h);
+  for (int h : array_.elevation_h) elev_row_mean_h_ += h;
+  if (!array_.elevation_h.empty()) elev_row_mean_h_ /= array_.elevation_h.size();
+
+  const auto& p = radar.profile();
+  range_m_per_rad_ = kSpeedOfLight_mps * p.sample_rate_hz / (4.0 * std::numbers::pi * p.slope_hz_per_s);
+  velocity_mps_per_rad_ = radar.wavelength_m() / (4.0 * std::numbers::pi * radar.num_slots() * radar.chirp_period_s());
+}
+
+FrameProcessor::~FrameProcessor() = default;
+
+double FrameProcessor::range_of_bin_m(double bin) const {
+  return range_bin_to_m(radar_, rd_->config().range_fft_size, bin);
+}
+double FrameProcessor::velocity_of_bin_mps(double signed_bin) const {
+  return doppler_bin_to_mps(radar_, rd_->config().doppler_fft_size, signed_bin);
+}
+
+void FrameProcessor::process(const FrameCube& frame, std::vector<Detection>& out) {
+  rd_->run(frame, power_);
+  cfar_->detect(power_, hits_);
+  group_peaks(power_, hits_, options_.max_detections, mask_, peaks_);
+  out.clear();
+  if (out.capacity() < options_.max_detections) out.reserve(options_.max_detections);
+  for (const CfarHit& peak : peaks_) {
+    Detection d;
+    measure(peak, d);
+    out.push_back(d);
+  }
+}
+
+void FrameProcessor::measure(const CfarHit& peak, Detection& det) {
+  const std::size_t R = power_.range_bins, D = power_.doppler_bins;
+  const std::size_t r = peak.range_bin, c = peak.doppler_col;
+  const double p = power_.at(r, c);
+  // Sub-bin offsets from the non-coherent sum (window-matched three-point estimator, dsp).
+  double dr = 0.0;
+  if (r > 0 && r + 1 < R) dr = range_interp_->offset_from_powers(power_.at(r - 1, c), p, power_.at(r + 1, c));
+  const double dd = doppler_interp_->offset_from_powers(power_.at(r, (c + D - 1) % D), p, power_.at(r, (c + 1) % D));
+  det.range_bin = static_cast<std::uint32_t>(r);
+  det.doppler_bin = static_cast<std::int32_t>(power_.doppler_bin(c));
+  det.range_m = range_of_bin_m(static_cast<double>(r) + dr);
+  det.velocity_mps = velocity_of_bin_mps(static_cast<double>(det.doppler_bin) + dd);
+
+  // SNR per channel after both FFTs, of the tone's true peak: the cell's power is divided by the
+  // scalloping loss at the interpolated offsets before the noise is taken off.
+  const double scallop = scalloping_power_ratio(range_window_, rd_->config().range_fft_size, dr) *
+                         scalloping_power_ratio(doppler_window_, rd_->config().doppler_fft_size, dd);
+  const double mu = std::max(static_cast<double>(peak.noise_mean), std::numeric_limits<double>::min());
+  const double rho = std::max((p / scallop - mu) / mu, 1e-3);
+  det.power = p;
+  det.noise_power = peak.noise_mean;
+  det.snr_db = 10.0 * std::log10(rho);
+
+  // Angle: the cell's virtual-channel snapshot, TDM-compensated for the measured velocity.
+  rd_->cube().snapshot(r, c, snapshot_);
+  if (options_.velocity_extension) {
+    const TdmHypothesis h = tdm_->resolve(snapshot_, det.velocity_mps, compensated_);
+    det.velocity_mps = h.velocity_mps;
+  } else {
+    tdm_->compensate(snapshot_, det.velocity_mps, compensated_);
+  }
+  const AngleEstimate a = angle_->estimate(compensated_);
+  det.azimuth_rad = a.azimuth_rad;
+  det.elevation_rad = a.elevation_rad;
+  det.has_elevation = a.has_elevation;
+
+  // Variances (measurement.hpp).
+  const std::size_t K = rd_->virtual_channels();
+  const double range_bin_m = range_of_bin_m(1.0), velocity_bin_mps = velocity_of_bin_mps(1.0);
+  det.range_var_m2 = range_var_->variance_bins2(dr, rho, K) * range_bin_m * range_bin_m;
+  det.velocity_var_m2ps2 = doppler_var_->variance_bins2(dd, rho, K) * velocity_bin_mps * velocity_bin_mps;
+  constexpr double kPi = std::numbers::pi;
+  const double var_u = frequency_variance_per_sample_snr(azimuth_moments_, rho) / (kPi * kPi);
+  const double cos_el = std::max(std::cos(a.elevation_rad), 1e-3);
+  const double cos_az = std::max(std::cos(a.azimuth_rad), 1e-3);
+  det.azimuth_var_rad2 = var_u / (cos_az * cos_el * cos_az * cos_el);
+  if (a.has_elevation) {
+    const double nm = static_cast<double>(array_.azimuth_channels.size());
+    const double ne = static_cast<double>(array_.elevation_channels.size());
+    const double dh = elev_row_mean_h_ - main_row_mean_h_;
+    const double var_phase = 1.0 / (2.0 * rho * nm) + 1.0 / (2.0 * rho * ne) + kPi * kPi * dh * dh * var_u;
+    const double dv = array_.elevation_dv;
+    det.elevation_var_rad2 = var_phase / (kPi * dv * kPi * dv) / (cos_el * cos_el);
+  }
+}
+
+void FrameProcessor::range_azimuth_map(std::vector<float>& out) {
+  const std::size_t R = power_.range_bins, D = power_.doppler_bins, A = options_.angle.fft_size;
+  out.assign(R * A, 0.0f);
+  std::vector<float> spectrum(A);
+  const RangeDopplerCubeView view = rd_->cube();
+  for (std::size_t c = 0; c < D; ++c) {
+    const double v = velocity_of_bin_mps(static_cast<double>(power_.doppler_bin(c)));
+    for (std::size_t r = 0; r < R; ++r) {
+      view.snapshot(r, c, snapshot_);
+      tdm_->compensate(snapshot_, v, compensated_);
+      angle_->azimuth_spectrum(compensated_, spectrum);
+      float* row = out.data() + r * A;
+      for (std::size_t i = 0; i < A; ++i) row[i] += spectrum[i];
+    }
+  }
+}
+
+ParallelFrameProcessor::ParallelFrameProcessor(const RadarConfig& radar, const ProcessingOptions& options,
+                                               std::size_t threads) {
+  if (threads < 1) throw ConfigError("--threads must be >= 1 (got " + std::to_string(threads) + ")");
+  for (std::size_t i = 0; i < threads; ++i) workers_.push_back(std::make_unique<FrameProcessor>(radar, options));
+}
+
+ParallelFrameProcessor::~ParallelFrameProcessor() = default;
+
+void ParallelFrameProcessor::process(std::span<const FrameCube> frames, std::vector<std::vector<Detection>>& out) {
+  out.resize(frames.size());
+  const std::size_t n = workers_.size();
+  // Worker w takes frames w, w + n, w + 2n, ... (static interleave: the work per frame is constant).
+  auto run = [&](std::size_t w) {
+    for (std::size_t i = w; i < frames.size(); i += n) workers_[w]->process(frames[i], out[i]);
+  };
+  if (n == 1 || frames.size() <= 1) {
+    run(0);
+    return;
+  }
+  std::vector<std::exception_ptr> errors(n);
+  std::vector<std::thread> pool;
+  for (std::size_t w = 1; w < n; ++w) {
+    pool.emplace_back([&, w] {
+      try {
+        run(w);
+      } catch (...) {
+        errors[w] = std::current_exception();
+      }
+    });
+  }
+  try {
+    run(0);
+  } catch (...) {
+    errors[0] = std::current_exception();
+  }
+  for (auto& t : pool) t.join();
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+}  // namespace drn
