@@ -248,17 +248,65 @@ std::complex<double> unit_phasor_cycles(double cycles) {
   return std::polar(1.0, kTwoPi * frac);
 }
 
-/// Rounds to the nearest integer (ties to even) and clips to [lo, hi]; returns whether it clipped.
-/// The 1.5 * 2^23 trick rounds in the FPU's default mode without a library call (|x| < 2^22 after
-/// the pre-clip).
-inline float quantise(float x, float lo, float hi, std::uint32_t& clipped) {
-  const float pre = std::min(std::max(x, lo - 1.0f), hi + 1.0f);
-  constexpr float kMagic = 12582912.0f;  // 1.5 * 2^23
-  const float shifted = pre + kMagic;  // not folded: without -ffast-math the compiler may not reassociate
-  const float r = shifted - kMagic;
-  const float out = std::min(std::max(r, lo), hi);
-  clipped |= static_cast<std::uint32_t>(out != r);
-  return out;
+/// exp(j x) for |x| <= 0.05 rad by its Taylor series to x^8 (truncation |x|^9 / 9! < 6e-18): the
+/// antenna part of the beat-frequency step, S (p_tx + p_rx).u / (c fs) cycles, is of order 1e-4 rad,
+/// so the step needs one sincos per scatterer and chirp instead of one per virtual channel.
+std::complex<double> small_phasor(double x) {
+  if (std::abs(x) > 0.05) return std::polar(1.0, x);
+  const double x2 = x * x;
+  const double c = 1.0 - x2 / 2 * (1.0 - x2 / 12 * (1.0 - x2 / 30 * (1.0 - x2 / 56)));
+  const double s = x * (1.0 - x2 / 6 * (1.0 - x2 / 20 * (1.0 - x2 / 42 * (1.0 - x2 / 72))));
+  return {c, s};
+}
+
+/// Writes (re, im) as interleaved complex samples to `dst`; with `quantise`, each part rounded to
+/// the nearest integer (ties to even, the FPU's default mode, via the 1.5 * 2^23 trick after a
+/// pre-clip to |x| < 2^22) and clipped to [lo, hi]. Returns the number of samples with I or Q clipped.
+std::size_t write_chirp(cf32* dst, const float* re, const float* im, std::size_t count, bool quantise, float lo,
+                        float hi) {
+  float* out = reinterpret_cast<float*>(dst);  // std::complex<float> is layout-compatible with float[2]
+  constexpr float kMagic = 12582912.0f;        // 1.5 * 2^23
+  std::size_t clipped = 0;
+  std::size_t n = 0;
+  for (; n + kWidth <= count; n += kWidth) {
+    f32x4 r = load4(re + n), i = load4(im + n);
+    if (quantise) {
+      auto round_clip = [&](f32x4 x, i32x4& hit) {
+        x = x < lo - 1.0f ? lo - 1.0f : x;
+        x = x > hi + 1.0f ? hi + 1.0f : x;
+        const f32x4 rounded = (x + kMagic) - kMagic;  // not folded: no -ffast-math, no reassociation
+        const f32x4 clamped_lo = rounded < lo ? lo : rounded;
+        const f32x4 clamped = clamped_lo > hi ? hi : clamped_lo;
+        hit |= clamped != rounded;
+        return clamped;
+      };
+      i32x4 hit = {0, 0, 0, 0};
+      r = round_clip(r, hit);
+      i = round_clip(i, hit);
+      for (std::size_t k = 0; k < kWidth; ++k) clipped += hit[k] != 0;
+    }
+    store4(out + 2 * n, __builtin_shufflevector(r, i, 0, 4, 1, 5));
+    store4(out + 2 * n + 4, __builtin_shufflevector(r, i, 2, 6, 3, 7));
+  }
+  for (; n < count; ++n) {
+    float r = re[n], i = im[n];
+    if (quantise) {
+      auto round_clip = [&](float x, bool& hit) {
+        x = std::min(std::max(x, lo - 1.0f), hi + 1.0f);
+        const float rounded = (x + kMagic) - kMagic;
+        const float clamped = std::min(std::max(rounded, lo), hi);
+        hit = hit || clamped != rounded;
+        return clamped;
+      };
+      bool hit = false;
+      r = round_clip(r, hit);
+      i = round_clip(i, hit);
+      clipped += hit;
+    }
+    out[2 * n] = r;
+    out[2 * n + 1] = i;
+  }
+  return clipped;
 }
 
 Eigen::Vector3d antenna_m(double h_half_wl, double v_half_wl, double lambda_m) {
@@ -453,15 +501,20 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
         pn_im_[n] = static_cast<float>(std::sin(dphi));
       }
     }
+    // Beat step w = exp(j 2 pi S tau / fs) = W_range * exp(-j 2 pi S (p.u) / (c fs)): one sincos for
+    // the range part, a short series for the (tiny) antenna part.
+    const double beat_range = opt.range_migration ? range : range0;
+    const Eigen::Vector3d& beat_u = opt.range_migration ? u : u0;
+    const std::complex<double> w_range = unit_phasor_cycles(slope_hz_per_s_ * 2.0 * beat_range / (kSpeedOfLight_mps * fs_hz_));
+    const double beat_rad_per_m = -kTwoPi * slope_hz_per_s_ / (kSpeedOfLight_mps * fs_hz_);
     for (std::size_t r = 0; r < shape_.rx; ++r) {
       float* re = acc_re_.data() + r * ns;
       float* im = acc_im_.data() + r * ns;
       for (const Eigen::Vector3d& p_tx : txs) {
         const Eigen::Vector3d p = p_tx + rx_[r];
         const double tau = (2.0 * range - p.dot(u)) / kSpeedOfLight_mps;
-        const double tau_beat = opt.range_migration ? tau : (2.0 * range0 - p.dot(u0)) / kSpeedOfLight_mps;
         const std::complex<double> z0 = gain * unit_phasor_cycles(f_a_hz_ * tau);
-        const std::complex<double> w = unit_phasor_cycles(slope_hz_per_s_ * tau_beat / fs_hz_);
+        const std::complex<double> w = w_range * small_phasor(beat_rad_per_m * p.dot(beat_u));
         if (opt.phase_noise) {
           add_tone<true>(re, im, ns, z0, w, pn_re_.data(), pn_im_.data());
         } else {
@@ -476,20 +529,7 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
     float* im = acc_im_.data() + r * ns;
     if (opt.noise) add_complex_noise(re, im, ns, noise_sigma, noise_rng);
     if (!complex_adc_) std::fill(im, im + ns, 0.0f);  // real ADC: real part only
-    cf32* dst = out.chirp(loop, slot, r).data();
-    if (opt.quantization) {
-      std::uint32_t clipped = 0;
-      for (std::size_t n = 0; n < ns; ++n) {
-        std::uint32_t c = 0;
-        const float i_q = quantise(re[n], lo, hi, c);
-        const float q_q = quantise(im[n], lo, hi, c);
-        dst[n] = cf32(i_q, q_q);
-        clipped += c;
-      }
-      stats.clipped_samples += clipped;
-    } else {
-      for (std::size_t n = 0; n < ns; ++n) dst[n] = cf32(re[n], im[n]);
-    }
+    stats.clipped_samples += write_chirp(out.chirp(loop, slot, r).data(), re, im, ns, opt.quantization, lo, hi);
   }
 }
 
