@@ -326,6 +326,56 @@ TEST(Synthesizer, RealAdcKeepsTheRealPart) {
   }
 }
 
+/// A moving part (issue 5's extension point): one scatterer on a circle of radius 0.3 m around
+/// a hub 30 m out on boresight, turning in the (h, b) plane at 40 rev/s.
+class SpinningPoint final : public ScattererSource {
+ public:
+  static Eigen::Vector3d position(double t) {
+    const double a = 2 * std::numbers::pi * 40.0 * t;
+    return Eigen::Vector3d(0.3 * std::cos(a), 0.0, 30.0 + 0.3 * std::sin(a));
+  }
+  std::size_t scatterer_count() const override { return 1; }
+  void scatterers_at(double t_s, std::span<ScattererState> out) const override {
+    out[0].position_m = position(t_s);
+    out[0].rcs_m2 = 0.2;
+    out[0].phase_rad = 0.0;
+  }
+  Eigen::Vector3d reference_position_at(double) const override { return Eigen::Vector3d(0, 0, 30); }
+  Eigen::Vector3d reference_velocity_at(double) const override { return Eigen::Vector3d::Zero(); }
+};
+
+TEST(Synthesizer, ScattererSourcesArePlacedChirpByChirp) {
+  // The synthesizer asks a ScattererSource once per chirp: every chirp's samples follow the formula
+  // at the source's position at t(l, m) (micro-Doppler sources need nothing else).
+  const RadarConfig config = default_radar(16, 32);
+  const ReferenceModel ref(config);
+  ChirpTrainSynthesizer synth(config);
+  Scene scene = clean_scene();
+  Target part;
+  part.name = "blade tip";
+  part.source = std::make_shared<SpinningPoint>();
+  scene.targets.push_back(part);
+  FrameCube cube;
+  synth.synthesize_frame(scene, 1, 1, cube);
+  double worst = 0.0;
+  for (int l = 0; l < 16; ++l) {
+    for (int m = 0; m < 3; ++m) {
+      const Eigen::Vector3d pos = SpinningPoint::position(ref.chirp_time(l, m, config.frame.frame_period_s));
+      const double a = test::expected_amplitude_counts(config, 0.2, pos.norm());
+      for (int r = 0; r < 4; ++r) {
+        for (int n = 0; n < 32; ++n) {
+          const std::complex<double> expected = a * ref.unit_sample(pos, Eigen::Vector3d::Zero(), 0, 0, kSlotTx[m], r, n);
+          worst = std::max(worst, std::abs(std::complex<double>(cube.at(l, m, r, n)) - expected) / a);
+        }
+      }
+    }
+  }
+  EXPECT_LE(worst, kSampleBound);
+  const auto truth = synth.frame_truth(scene, 1);
+  EXPECT_EQ(truth[0].name, "blade tip");
+  EXPECT_NEAR(truth[0].range_m, 30.0, 1e-12);
+}
+
 TEST(Synthesizer, GeometryWithoutTheMaskedAntennasIsAConfigError) {
   RadarConfig config = default_radar(2, 16);
   config.geometry = board_geometry("ula", 2, 4);  // TX2 (mask 4) does not exist
