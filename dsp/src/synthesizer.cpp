@@ -87,7 +87,7 @@ inline f32x4 load4(const float* p) {
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-inline void store4(float* p, const f32x4& v) { std::memcpy(p, &v, sizeof v); }
+inline void store4(float* p, f32x4 v) { std::memcpy(p, &v, sizeof v); }
 
 /// Four independent xoshiro128+ lanes stepped together. Only the top 24 bits of each output are
 /// used (the low bits of the '+' scrambler are weak).
@@ -128,34 +128,40 @@ struct LaneRng {
 /// to phi^12 / phi^13 (truncation < 7e-9), then cos = c^2 - s^2, sin = 2 s c. Branch-free; float
 /// rounding (~1e-7) dominates, far below what any statistic of the noise resolves. The radius is
 /// cut at sqrt(24 ln 2) = 4.08 sigma (u1 >= 2^-24), probability 2^-24 per sample.
+template <class F, class I, class U>
+__attribute__((always_inline)) inline void box_muller(const U& a, const U& b, float sigma, F& zr, F& zi) {
+  // u1 = 2^e m, m in [1, 2), folded into [sqrt(1/2), sqrt(2)) with integer ops on the bits
+  // (halving m is subtracting one from its exponent field).
+  const F u1 = __builtin_convertvector((I)((a >> 8) + 1u), F) * 0x1.0p-24f;
+  const I bits = (I)u1;
+  const I mant = bits & 0x007FFFFF;
+  const I big = mant > 0x003504F3;  // m > sqrt(2) (0x3FB504F3): all ones (-1) or 0
+  const I e = ((bits >> 23) - 127) - big;
+  const F m = (F)((mant | 0x3F800000) - (big & 0x00800000));
+  const F s = (m - 1.0f) / (m + 1.0f);
+  const F s2 = s * s;
+  const F ln_m = 2.0f * s * (1.0f + s2 * (1.0f / 3 + s2 * (1.0f / 5 + s2 * (1.0f / 7 + s2 * (1.0f / 9)))));
+  // -ln u >= 0; |.| removes a rounding-level negative value at u = 1 before the square root.
+  const F minus_ln_u = (F)((I)(__builtin_convertvector(e, F) * 0.693147181f + ln_m) & 0x7FFFFFFF);
+  F r;
+  for (std::size_t k = 0; k < sizeof(F) / sizeof(float); ++k) r[k] = std::sqrt(minus_ln_u[k]);  // sqrtps
+  r *= sigma;
+  const F phi = __builtin_convertvector((I)(b >> 8), F) * (3.14159265f * 0x1.0p-24f) - 1.57079633f;
+  const F p2 = phi * phi;
+  const F sn = phi * (1.0f + p2 * (-1.0f / 6 + p2 * (1.0f / 120 + p2 * (-1.0f / 5040 + p2 * (1.0f / 362880 +
+               p2 * (-1.0f / 39916800 + p2 * (1.0f / 6227020800.0f)))))));
+  const F cs = 1.0f + p2 * (-0.5f + p2 * (1.0f / 24 + p2 * (-1.0f / 720 + p2 * (1.0f / 40320 +
+               p2 * (-1.0f / 3628800 + p2 * (1.0f / 479001600.0f))))));
+  zr = r * (cs * cs - sn * sn);
+  zi = r * (2.0f * sn * cs);
+}
+
 void add_complex_noise(float* re, float* im, std::size_t count, float sigma, LaneRng& rng) {
   for (std::size_t n0 = 0; n0 < count; n0 += kWidth) {
     const u32x4 a = rng.next();
     const u32x4 b = rng.next();
-    // u1 = 2^e m, m in [1, 2), folded into [sqrt(1/2), sqrt(2)) with integer ops on the bits
-    // (halving m is subtracting one from its exponent field).
-    const f32x4 u1 = __builtin_convertvector((i32x4)((a >> 8) + 1u), f32x4) * 0x1.0p-24f;
-    const i32x4 bits = (i32x4)u1;
-    const i32x4 mant = bits & 0x007FFFFF;
-    const i32x4 big = mant > 0x003504F3;  // m > sqrt(2) (0x3FB504F3): all ones (-1) or 0
-    const i32x4 e = ((bits >> 23) - 127) - big;
-    const f32x4 m = (f32x4)((mant | 0x3F800000) - (big & 0x00800000));
-    const f32x4 s = (m - 1.0f) / (m + 1.0f);
-    const f32x4 s2 = s * s;
-    const f32x4 ln_m = 2.0f * s * (1.0f + s2 * (1.0f / 3 + s2 * (1.0f / 5 + s2 * (1.0f / 7 + s2 * (1.0f / 9)))));
-    // -ln u >= 0; |.| removes a rounding-level negative value at u = 1 before the square root.
-    const f32x4 minus_ln_u = (f32x4)((i32x4)(__builtin_convertvector(e, f32x4) * 0.693147181f + ln_m) & 0x7FFFFFFF);
-    f32x4 r;
-    for (std::size_t k = 0; k < kWidth; ++k) r[k] = std::sqrt(minus_ln_u[k]);  // sqrtps (-fno-math-errno)
-    r *= sigma;
-    const f32x4 phi = __builtin_convertvector((i32x4)(b >> 8), f32x4) * (3.14159265f * 0x1.0p-24f) - 1.57079633f;
-    const f32x4 p2 = phi * phi;
-    const f32x4 sn = phi * (1.0f + p2 * (-1.0f / 6 + p2 * (1.0f / 120 + p2 * (-1.0f / 5040 + p2 * (1.0f / 362880 +
-                     p2 * (-1.0f / 39916800 + p2 * (1.0f / 6227020800.0f)))))));
-    const f32x4 cs = 1.0f + p2 * (-0.5f + p2 * (1.0f / 24 + p2 * (-1.0f / 720 + p2 * (1.0f / 40320 +
-                     p2 * (-1.0f / 3628800 + p2 * (1.0f / 479001600.0f))))));
-    const f32x4 zr = r * (cs * cs - sn * sn);
-    const f32x4 zi = r * (2.0f * sn * cs);
+    f32x4 zr, zi;
+    box_muller<f32x4, i32x4, u32x4>(a, b, sigma, zr, zi);
     if (n0 + kWidth <= count) {
       store4(re + n0, load4(re + n0) + zr);
       store4(im + n0, load4(im + n0) + zi);
@@ -168,6 +174,36 @@ void add_complex_noise(float* re, float* im, std::size_t count, float sigma, Lan
   }
 }
 
+#if defined(__x86_64__) || defined(__i386__)
+#define DRN_SYNTH_AVX2 1
+// The same computation eight lanes at a time on AVX2 machines: two consecutive draws of the
+// four-lane generator fill one eight-lane vector and the results go to the same samples, and the
+// arithmetic is the same IEEE operations (no FMA is enabled, so nothing is contracted). The cube is
+// therefore bit-identical to the portable path (tested).
+using f32x8 = float __attribute__((vector_size(32)));
+using i32x8 = std::int32_t __attribute__((vector_size(32)));
+using u32x8 = std::uint32_t __attribute__((vector_size(32)));
+
+__attribute__((target("avx2"))) void add_complex_noise_avx2(float* re, float* im, std::size_t count, float sigma,
+                                                            LaneRng& rng) {
+  std::size_t n0 = 0;
+  for (; n0 + 2 * kWidth <= count; n0 += 2 * kWidth) {
+    const u32x4 a0 = rng.next(), b0 = rng.next(), a1 = rng.next(), b1 = rng.next();
+    const u32x8 a = __builtin_shufflevector(a0, a1, 0, 1, 2, 3, 4, 5, 6, 7);
+    const u32x8 b = __builtin_shufflevector(b0, b1, 0, 1, 2, 3, 4, 5, 6, 7);
+    f32x8 zr, zi, x;
+    box_muller<f32x8, i32x8, u32x8>(a, b, sigma, zr, zi);
+    std::memcpy(&x, re + n0, sizeof x);
+    x += zr;
+    std::memcpy(re + n0, &x, sizeof x);
+    std::memcpy(&x, im + n0, sizeof x);
+    x += zi;
+    std::memcpy(im + n0, &x, sizeof x);
+  }
+  if (n0 < count) add_complex_noise(re + n0, im + n0, count - n0, sigma, rng);
+}
+#endif
+
 // ---- tones ----------------------------------------------------------------------------------
 
 /// Adds z0 w^n, n = 0..count-1, to (re, im) [times pn[n] when kWithPhaseNoise]. Eight float lanes
@@ -177,27 +213,60 @@ void add_complex_noise(float* re, float* im, std::size_t count, float sigma, Lan
 /// < 2e-6 of the amplitude, whatever Ns (measured in tests/dsp/test_synthesizer.cpp).
 constexpr std::size_t kLanes = 8;
 constexpr std::size_t kBlock = 64;
+
+/// The double-precision part of a tone: w^k for the eight lanes, w^8 and w^64.
+struct ToneSteps {
+  std::complex<double> wk[kLanes];
+  std::complex<double> w8, w_block;
+  explicit ToneSteps(std::complex<double> w) {
+    wk[0] = 1.0;
+    for (std::size_t k = 1; k < kLanes; ++k) wk[k] = wk[k - 1] * w;
+    w8 = wk[kLanes - 1] * w;
+    w_block = w8;
+    for (std::size_t b = kLanes; b < kBlock; b *= 2) w_block *= w_block;  // w^64
+  }
+  /// Lane starts z_block w^k, rounded to float.
+  void starts(std::complex<double> z_block, float* re, float* im) const {
+    for (std::size_t k = 0; k < kLanes; ++k) {
+      const std::complex<double> z = z_block * wk[k];
+      re[k] = static_cast<float>(z.real());
+      im[k] = static_cast<float>(z.imag());
+    }
+  }
+};
+
+/// The last partial group (< 8 samples) of a block, from the lanes' current values.
+template <bool kWithPhaseNoise>
+inline void add_tone_tail(float* re, float* im, std::size_t n, std::size_t end, const float* lr, const float* li,
+                          const float* pn_re, const float* pn_im) {
+  for (std::size_t k = 0; n < end; ++n, ++k) {
+    if constexpr (kWithPhaseNoise) {
+      re[n] += lr[k] * pn_re[n] - li[k] * pn_im[n];
+      im[n] += lr[k] * pn_im[n] + li[k] * pn_re[n];
+    } else {
+      re[n] += lr[k];
+      im[n] += li[k];
+    }
+  }
+}
+
+/// Adds z0 w^n, n = 0..count-1, to (re, im) [times pn[n] when kWithPhaseNoise]. Eight float lanes
+/// (two vectors of four) start at z0 w^k and step by w^8; every kBlock samples the lanes restart
+/// from a double-precision recurrence, so the float error is bounded by at most kBlock/8 - 1 = 7
+/// lane steps (each adds the rounding of w^8 and of one complex product, ~2.5e-7 relative):
+/// < 2e-6 of the amplitude, whatever Ns (measured in tests/dsp/test_synthesizer.cpp).
 template <bool kWithPhaseNoise>
 void add_tone(float* re, float* im, std::size_t count, std::complex<double> z0, std::complex<double> w,
               const float* pn_re = nullptr, const float* pn_im = nullptr) {
-  std::complex<double> wk[kLanes];
-  wk[0] = 1.0;
-  for (std::size_t k = 1; k < kLanes; ++k) wk[k] = wk[k - 1] * w;
-  const std::complex<double> w8 = wk[kLanes - 1] * w;
-  std::complex<double> w_block = w8;
-  for (std::size_t b = kLanes; b < kBlock; b *= 2) w_block *= w_block;  // w^64
-  const f32x4 step_re = f32x4{} + static_cast<float>(w8.real());
-  const f32x4 step_im = f32x4{} + static_cast<float>(w8.imag());
+  const ToneSteps steps(w);
+  const f32x4 step_re = f32x4{} + static_cast<float>(steps.w8.real());
+  const f32x4 step_im = f32x4{} + static_cast<float>(steps.w8.imag());
   std::complex<double> z_block = z0;
   for (std::size_t b0 = 0; b0 < count; b0 += kBlock) {
-    alignas(16) float start_re[kLanes], start_im[kLanes];
-    for (std::size_t k = 0; k < kLanes; ++k) {
-      const std::complex<double> z = z_block * wk[k];
-      start_re[k] = static_cast<float>(z.real());
-      start_im[k] = static_cast<float>(z.imag());
-    }
+    alignas(32) float lr[kLanes], li[kLanes];
+    steps.starts(z_block, lr, li);
     // Lanes 0-3 (a) and 4-7 (b), loaded whole so they stay in registers.
-    f32x4 ar = load4(start_re), ai = load4(start_im), br = load4(start_re + 4), bi = load4(start_im + 4);
+    f32x4 ar = load4(lr), ai = load4(li), br = load4(lr + 4), bi = load4(li + 4);
     const std::size_t end = std::min(count, b0 + kBlock);
     std::size_t n = b0;
     for (; n + kLanes <= end; n += kLanes) {
@@ -221,25 +290,62 @@ void add_tone(float* re, float* im, std::size_t count, std::complex<double> z0, 
       bi = br * step_im + bi * step_re;
       br = tb;
     }
-    if (n < end) {  // a last partial group of fewer than 8 samples
-      alignas(16) float lr[kLanes], li[kLanes];
+    if (n < end) {
       store4(lr, ar);
       store4(lr + 4, br);
       store4(li, ai);
       store4(li + 4, bi);
-      for (std::size_t k = 0; n < end; ++n, ++k) {
-        if constexpr (kWithPhaseNoise) {
-          re[n] += lr[k] * pn_re[n] - li[k] * pn_im[n];
-          im[n] += lr[k] * pn_im[n] + li[k] * pn_re[n];
-        } else {
-          re[n] += lr[k];
-          im[n] += li[k];
-        }
-      }
+      add_tone_tail<kWithPhaseNoise>(re, im, n, end, lr, li, pn_re, pn_im);
     }
-    z_block *= w_block;
+    z_block *= steps.w_block;
   }
 }
+
+#ifdef DRN_SYNTH_AVX2
+__attribute__((target("avx2"))) inline f32x8 ld(const float* p) {
+  f32x8 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+__attribute__((target("avx2"))) inline void st(float* p, f32x8 v) { std::memcpy(p, &v, sizeof v); }
+
+/// add_tone with the eight lanes in one AVX register; the same operations lane by lane.
+template <bool kWithPhaseNoise>
+__attribute__((target("avx2"))) void add_tone_avx2(float* re, float* im, std::size_t count, std::complex<double> z0,
+                                                   std::complex<double> w, const float* pn_re = nullptr,
+                                                   const float* pn_im = nullptr) {
+  const ToneSteps steps(w);
+  const f32x8 step_re = f32x8{} + static_cast<float>(steps.w8.real());
+  const f32x8 step_im = f32x8{} + static_cast<float>(steps.w8.imag());
+  std::complex<double> z_block = z0;
+  for (std::size_t b0 = 0; b0 < count; b0 += kBlock) {
+    alignas(32) float lr[kLanes], li[kLanes];
+    steps.starts(z_block, lr, li);
+    f32x8 ar = ld(lr), ai = ld(li);
+    const std::size_t end = std::min(count, b0 + kBlock);
+    std::size_t n = b0;
+    for (; n + kLanes <= end; n += kLanes) {
+      if constexpr (kWithPhaseNoise) {
+        const f32x8 p_r = ld(pn_re + n), p_i = ld(pn_im + n);
+        st(re + n, ld(re + n) + (ar * p_r - ai * p_i));
+        st(im + n, ld(im + n) + (ar * p_i + ai * p_r));
+      } else {
+        st(re + n, ld(re + n) + ar);
+        st(im + n, ld(im + n) + ai);
+      }
+      const f32x8 t = ar * step_re - ai * step_im;
+      ai = ar * step_im + ai * step_re;
+      ar = t;
+    }
+    if (n < end) {
+      st(lr, ar);
+      st(li, ai);
+      add_tone_tail<kWithPhaseNoise>(re, im, n, end, lr, li, pn_re, pn_im);
+    }
+    z_block *= steps.w_block;
+  }
+}
+#endif
 
 /// exp(j 2 pi cycles) with the whole cycles removed first, so a phase of 10^5 cycles keeps its
 /// fractional part to double precision.
@@ -315,7 +421,12 @@ Eigen::Vector3d antenna_m(double h_half_wl, double v_half_wl, double lambda_m) {
 
 }  // namespace
 
-ChirpTrainSynthesizer::ChirpTrainSynthesizer(const RadarConfig& config) {
+ChirpTrainSynthesizer::ChirpTrainSynthesizer(const RadarConfig& config, KernelChoice kernels) {
+#ifdef DRN_SYNTH_AVX2
+  use_avx2_ = kernels == KernelChoice::kFastest && __builtin_cpu_supports("avx2");
+#else
+  (void)kernels;
+#endif
   const ProfileConfig& p = config.profile();
   shape_ = config.cube_shape();
   complex_adc_ = config.complex_adc();
@@ -515,6 +626,16 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
         const double tau = (2.0 * range - p.dot(u)) / kSpeedOfLight_mps;
         const std::complex<double> z0 = gain * unit_phasor_cycles(f_a_hz_ * tau);
         const std::complex<double> w = w_range * small_phasor(beat_rad_per_m * p.dot(beat_u));
+#ifdef DRN_SYNTH_AVX2
+        if (use_avx2_) {
+          if (opt.phase_noise) {
+            add_tone_avx2<true>(re, im, ns, z0, w, pn_re_.data(), pn_im_.data());
+          } else {
+            add_tone_avx2<false>(re, im, ns, z0, w);
+          }
+          continue;
+        }
+#endif
         if (opt.phase_noise) {
           add_tone<true>(re, im, ns, z0, w, pn_re_.data(), pn_im_.data());
         } else {
@@ -527,7 +648,17 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
   for (std::size_t r = 0; r < shape_.rx; ++r) {
     float* re = acc_re_.data() + r * ns;
     float* im = acc_im_.data() + r * ns;
-    if (opt.noise) add_complex_noise(re, im, ns, noise_sigma, noise_rng);
+    if (opt.noise) {
+#ifdef DRN_SYNTH_AVX2
+      if (use_avx2_) {
+        add_complex_noise_avx2(re, im, ns, noise_sigma, noise_rng);
+      } else {
+        add_complex_noise(re, im, ns, noise_sigma, noise_rng);
+      }
+#else
+      add_complex_noise(re, im, ns, noise_sigma, noise_rng);
+#endif
+    }
     if (!complex_adc_) std::fill(im, im + ns, 0.0f);  // real ADC: real part only
     stats.clipped_samples += write_chirp(out.chirp(loop, slot, r).data(), re, im, ns, opt.quantization, lo, hi);
   }

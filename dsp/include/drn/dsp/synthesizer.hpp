@@ -64,9 +64,13 @@ struct TargetTruth {
 
 class ChirpTrainSynthesizer {
  public:
+  /// kFastest uses AVX2 kernels when the CPU has them; their output is bit-identical to the
+  /// portable (SSE2 / generic) kernels, which kPortable forces (for tests).
+  enum class KernelChoice { kFastest, kPortable };
+
   /// Precomputes the per-slot TX positions, the RX positions and the calibration from `config`
   /// (its `hardware` included). Throws ConfigError if the geometry lacks an antenna of the masks.
-  explicit ChirpTrainSynthesizer(const RadarConfig& config);
+  explicit ChirpTrainSynthesizer(const RadarConfig& config, KernelChoice kernels = KernelChoice::kFastest);
 
   const CubeShape& shape() const { return shape_; }
 
@@ -108,6 +112,7 @@ class ChirpTrainSynthesizer {
                         double t_s, std::uint64_t chirp_key, FrameCube& out, SynthesisStats& stats);
 
   CubeShape shape_;
+  bool use_avx2_ = false;
   bool complex_adc_ = true;
   double f_a_hz_ = 0, slope_hz_per_s_ = 0, fs_hz_ = 0, tc_s_ = 0, lambda_m_ = 0, frame_period_s_ = 0;
   double tx_power_w_ = 0, gain_factor_ = 0;  ///< P_t G_t G_r lambda^2 / ((4 pi)^3 L_sys)
