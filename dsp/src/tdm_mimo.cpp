@@ -118,6 +118,16 @@ TdmCompensator::TdmCompensator(double wavelength_m, double chirp_period_s, const
   }
   max_velocity_mps_ = wavelength_m_ / (4.0 * static_cast<double>(array_.num_slots) * chirp_period_s_);
   scratch_.resize(array_.size());
+  const std::size_t n = array_.azimuth_channels.size();
+  beam_grid_ = std::max<std::size_t>(8 * array_.azimuth_aperture(), 16);
+  steering_.resize(beam_grid_ * n);
+  for (std::size_t g = 0; g < beam_grid_; ++g) {
+    const double u = 2.0 * (static_cast<double>(g) - static_cast<double>(beam_grid_) / 2.0) / static_cast<double>(beam_grid_);
+    for (std::size_t e = 0; e < n; ++e) {
+      const double ph = kPi * array_.azimuth_h[e] * u;
+      steering_[g * n + e] = cf32(static_cast<float>(std::cos(ph)), static_cast<float>(std::sin(ph)));
+    }
+  }
 }
 
 void TdmCompensator::compensate(std::span<cf32> snapshot, double velocity_mps) const {
@@ -145,21 +155,17 @@ double TdmCompensator::hypothesis_score(std::span<const cf32> x) const {
     }
     return s / static_cast<double>(array_.overlaps.size());
   }
-  // Peak of the 8x zero-padded beam, by direct evaluation (the aperture is small).
+  // Peak of the 8x zero-padded beam, by direct evaluation on the precomputed steering table.
   const std::size_t n = array_.azimuth_channels.size();
   double energy = 0.0;
   for (std::size_t c : array_.azimuth_channels) energy += std::norm(std::complex<double>(x[c]));
   if (energy <= 0.0) return 0.0;
-  const std::size_t grid = std::max<std::size_t>(8 * array_.azimuth_aperture(), 16);
   double best = 0.0;
-  for (std::size_t g = 0; g < grid; ++g) {
-    const double u = 2.0 * (static_cast<double>(g) - static_cast<double>(grid) / 2.0) / static_cast<double>(grid);
-    std::complex<double> b{};
-    for (std::size_t e = 0; e < n; ++e) {
-      const double ph = kPi * array_.azimuth_h[e] * u;
-      b += std::complex<double>(x[array_.azimuth_channels[e]]) * std::complex<double>(std::cos(ph), std::sin(ph));
-    }
-    best = std::max(best, std::norm(b));
+  for (std::size_t g = 0; g < beam_grid_; ++g) {
+    const cf32* st = steering_.data() + g * n;
+    cf32 b{};
+    for (std::size_t e = 0; e < n; ++e) b += x[array_.azimuth_channels[e]] * st[e];
+    best = std::max(best, static_cast<double>(std::norm(b)));
   }
   return best / (energy * static_cast<double>(n));  // 1 for a perfect plane wave
 }

@@ -5,6 +5,7 @@ drn_add_test(test_dsp_range_doppler SOURCES test_range_doppler.cpp LIBS drn::dsp
 drn_add_test(test_dsp_tdm_angle SOURCES test_tdm_angle.cpp LIBS drn::dsp)
 drn_add_test(test_dsp_peak_interpolation SOURCES test_peak_interpolation.cpp LIBS drn::dsp)
 drn_add_test(test_dsp_no_alloc SOURCES test_no_alloc.cpp LIBS drn::dsp)
+drn_add_test(test_dsp_chain_synth SOURCES test_chain_synth.cpp LIBS drn::dsp)
 # timing of the range-Doppler stage vs bare FFTW (run by hand; not a test)
 add_executable(drn_dsp_timing dsp_timing.cpp)
 target_link_libraries(drn_dsp_timing PRIVATE drn::dsp PkgConfig::FFTW3F drn_options)

@@ -67,7 +67,8 @@ struct TdmHypothesis {
   bool ambiguous = false;     ///< true when the array cannot tell the hypotheses apart (score ties)
 };
 
-/// Slot-phase compensation for one radar configuration. No allocation after construction.
+/// Slot-phase compensation for one radar configuration. No allocation after construction; one
+/// instance per thread (resolve() uses a scratch buffer).
 class TdmCompensator {
  public:
   /// lambda and Tc from the radar configuration; the array from make_virtual_array(radar).
@@ -108,6 +109,8 @@ class TdmCompensator {
   double chirp_period_s_;
   double max_velocity_mps_;
   mutable std::vector<cf32> scratch_;  // sized at construction; resolve() is not re-entrant
+  std::size_t beam_grid_ = 0;          // u grid points of the beam criterion (8x zero padding)
+  std::vector<cf32> steering_;         // [grid][azimuth element] exp(j pi h u_g), made once
 };
 
 }  // namespace drn
