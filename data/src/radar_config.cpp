@@ -297,14 +297,20 @@ class Checker {
         fail(C, i, "profile_id",
              "profile " + std::to_string(ch.profile_id) + " does not exist (defined profiles: " + ids + ")");
       }
-      const std::pair<double, const char*> variations[] = {{ch.start_freq_var_hz, "start_freq_var_hz"},
-                                                           {ch.slope_var_hz_per_s, "slope_var_hz_per_s"},
-                                                           {ch.idle_var_s, "idle_var_s"},
-                                                           {ch.adc_start_var_s, "adc_start_var_s"}};
-      for (const auto& [v, field] : variations) {
-        if (v != 0) {
-          fail(C, i, field,
-               "chirp variation " + num(v) + ": expected 0 (per-chirp variations are not part of drn's signal model)");
+      struct Variation {
+        double value;
+        const char* field;
+        const char* unit;
+      };
+      const Variation variations[] = {{ch.start_freq_var_hz, "start_freq_var_hz", "Hz"},
+                                      {ch.slope_var_hz_per_s, "slope_var_hz_per_s", "Hz/s"},
+                                      {ch.idle_var_s, "idle_var_s", "s"},
+                                      {ch.adc_start_var_s, "adc_start_var_s", "s"}};
+      for (const auto& v : variations) {
+        if (v.value != 0) {
+          fail(C, i, v.field,
+               "chirp variation " + format_quantity(v.value, v.unit) +
+                   ": expected 0 (per-chirp variations are not part of drn's signal model)");
         }
       }
       if (ch.tx_mask == 0) fail(C, i, "tx_mask", "txMask 0 transmits on no antenna (expected a non-zero mask)");

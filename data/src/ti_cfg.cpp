@@ -367,7 +367,8 @@ class CfgParser {
     return *si;
   }
 
-  long long integer(const CfgLine& line, std::size_t i, const char* ti_name, long long lo, long long hi) const {
+  long long integer(const CfgLine& line, std::size_t i, const char* ti_name, long long lo, long long hi,
+                    const char* why = "") const {
     std::string_view t = line.args[i];
     if (t.size() > 1 && t[0] == '+') t.remove_prefix(1);
     long long v = 0;
@@ -377,7 +378,7 @@ class CfgParser {
     }
     if (v < lo || v > hi) {
       fail(line, arg_place(line, i, ti_name) + " = " + std::to_string(v) + ": expected " + std::to_string(lo) +
-                     ".." + std::to_string(hi));
+                     ".." + std::to_string(hi) + why);
     }
     return v;
   }
@@ -389,8 +390,8 @@ class CfgParser {
     count(line, kChannelArgs);
     origin_.channel_line = line.number;
     // Single-chip xWR devices: 4 receivers, 3 transmitters.
-    config_.rx_mask = static_cast<std::uint32_t>(integer(line, 0, "rxChannelEn", 0, 15));
-    config_.tx_mask = static_cast<std::uint32_t>(integer(line, 1, "txChannelEn", 0, 7));
+    config_.rx_mask = static_cast<std::uint32_t>(integer(line, 0, "rxChannelEn", 0, 15, " (single-chip xWR: RX0..RX3)"));
+    config_.tx_mask = static_cast<std::uint32_t>(integer(line, 1, "txChannelEn", 0, 7, " (single-chip xWR: TX0..TX2)"));
     config_.cascading = int_arg(line, 2, "cascading");
   }
 
@@ -452,7 +453,7 @@ class CfgParser {
     c.slope_var_hz_per_s = real(line, 4, "frequencySlopeVariation", kMHzPerUs, "MHz/us");
     c.idle_var_s = real(line, 5, "idleTimeVariation", kUs, "us");
     c.adc_start_var_s = real(line, 6, "adcStartTimeVariation", kUs, "us");
-    c.tx_mask = static_cast<std::uint32_t>(integer(line, 7, "txAntennaEnableMask", 0, 7));
+    c.tx_mask = static_cast<std::uint32_t>(integer(line, 7, "txAntennaEnableMask", 0, 7, " (single-chip xWR: TX0..TX2)"));
     config_.chirps.push_back(c);
     origin_.chirp_lines.push_back(line.number);
   }

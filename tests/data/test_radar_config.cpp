@@ -452,7 +452,7 @@ TEST(TiCfgErrors, TxMasksNamingAbsentAntennas) {
   EXPECT_HAS(m, "channelCfg txMask 5 (TX0+TX2)");
   // A single-chip xWR has TX0..TX2 and RX0..RX3.
   EXPECT_HAS(error_of(replace_line(kBase, 7, "chirpCfg 2 2 0 0 0 0 0 8")),
-             "line 7: chirpCfg argument 8 (txAntennaEnableMask) = 8: expected 0..7");
+             "line 7: chirpCfg argument 8 (txAntennaEnableMask) = 8: expected 0..7 (single-chip xWR: TX0..TX2)");
   EXPECT_HAS(error_of(replace_line(kBase, 1, "channelCfg 31 7 0")), "line 1: channelCfg argument 1 (rxChannelEn) = 31: expected 0..15");
   EXPECT_HAS(error_of(replace_line(kBase, 7, "chirpCfg 2 2 0 0 0 0 0 0")), "line 7: chirpCfg argument 8 (txAntennaEnableMask): txMask 0");
 }
@@ -484,7 +484,7 @@ TEST(TiCfgErrors, AdcFormatsMustAgree) {
 
 TEST(TiCfgErrors, ChirpVariationsAreRejected) {
   EXPECT_HAS(error_of(replace_line(kBase, 5, "chirpCfg 0 0 0 0 0.5 0 0 1")),
-             "line 5: chirpCfg argument 5 (frequencySlopeVariation): chirp variation 5e+11: expected 0");
+             "line 5: chirpCfg argument 5 (frequencySlopeVariation): chirp variation 0.5 MHz/us: expected 0");
 }
 
 TEST(TiCfgErrors, MissingAndRepeatedCommands) {
