@@ -99,10 +99,16 @@ void FrameProcessor::measure(const CfarHit& peak, Detection& det) {
   const std::size_t R = power_.range_bins, D = power_.doppler_bins;
   const std::size_t r = peak.range_bin, c = peak.doppler_col;
   const double p = power_.at(r, c);
-  // Sub-bin offsets from the non-coherent sum (window-matched three-point estimator, dsp).
+  // Sub-bin offsets from the non-coherent sum (window-matched three-point estimator, dsp), on
+  // powers with the mean noise power taken off: E[P] = S + mu, so sqrt(P) would overstate the weak
+  // side bins at low SNR and pull the estimate towards the bin centre.
+  const double mu = std::max(static_cast<double>(peak.noise_mean), std::numeric_limits<double>::min());
+  auto signal = [mu](double power) { return std::max(power - mu, 1e-6 * mu); };
   double dr = 0.0;
-  if (r > 0 && r + 1 < R) dr = range_interp_->offset_from_powers(power_.at(r - 1, c), p, power_.at(r + 1, c));
-  const double dd = doppler_interp_->offset_from_powers(power_.at(r, (c + D - 1) % D), p, power_.at(r, (c + 1) % D));
+  if (r > 0 && r + 1 < R)
+    dr = range_interp_->offset_from_powers(signal(power_.at(r - 1, c)), signal(p), signal(power_.at(r + 1, c)));
+  const double dd = doppler_interp_->offset_from_powers(signal(power_.at(r, (c + D - 1) % D)), signal(p),
+                                                        signal(power_.at(r, (c + 1) % D)));
   det.range_bin = static_cast<std::uint32_t>(r);
   det.doppler_bin = static_cast<std::int32_t>(power_.doppler_bin(c));
   det.range_m = range_of_bin_m(static_cast<double>(r) + dr);
@@ -112,7 +118,6 @@ void FrameProcessor::measure(const CfarHit& peak, Detection& det) {
   // scalloping loss at the interpolated offsets before the noise is taken off.
   const double scallop = scalloping_power_ratio(range_window_, rd_->config().range_fft_size, dr) *
                          scalloping_power_ratio(doppler_window_, rd_->config().doppler_fft_size, dd);
-  const double mu = std::max(static_cast<double>(peak.noise_mean), std::numeric_limits<double>::min());
   const double rho = std::max((p / scallop - mu) / mu, 1e-3);
   det.power = p;
   det.noise_power = peak.noise_mean;
