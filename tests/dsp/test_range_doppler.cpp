@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 #include "drn/data/errors.hpp"
 #include "drn/dsp/range_doppler_processor.hpp"
@@ -209,6 +210,37 @@ TEST(RangeDoppler, ClutterRemovalRemovesStaticKeepsMoving) {
   drn::RadarConfig with_cr = radar;
   with_cr.clutter_removal = true;
   EXPECT_TRUE(drn::RangeDopplerConfig::from_radar(with_cr).clutter_removal);
+}
+
+// Plans made concurrently (the planner mutex serialises them) and frames run concurrently on
+// per-instance buffers give exactly the single-threaded result. With FFTW_MEASURE this also relies
+// on FFTW's in-process wisdom: the second instance reuses the first one's measured plan, so every
+// worker computes bit-identical results (what `drn process --threads N` promises).
+TEST(RangeDoppler, ConcurrentPlanningAndExecutionMatchSingleThread) {
+  drn::RangeDopplerConfig cfg;
+  cfg.shape = drn::CubeShape{32, 3, 4, 64};
+  cfg.clutter_removal = true;
+  cfg.range_fft_size = 128;
+  cfg.rigor = drn::FftPlanRigor::kMeasure;
+  drn::FrameCube frames[2] = {drn::FrameCube(cfg.shape), drn::FrameCube(cfg.shape)};
+  drn::test::fill_noise(frames[0], 21, 30.0);
+  drn::test::fill_noise(frames[1], 22, 30.0);
+  drn::RangeDopplerPower serial[2], parallel[2];
+  {
+    auto p = drn::make_range_doppler_processor(cfg);
+    p->run(frames[0], serial[0]);
+    p->run(frames[1], serial[1]);
+  }
+  std::unique_ptr<drn::RangeDopplerProcessor> procs[2];
+  std::thread workers[2];
+  for (int w = 0; w < 2; ++w) {
+    workers[w] = std::thread([&, w] {
+      procs[w] = drn::make_range_doppler_processor(cfg);
+      for (int rep = 0; rep < 20; ++rep) procs[w]->run(frames[w], parallel[w]);
+    });
+  }
+  for (auto& t : workers) t.join();
+  for (int w = 0; w < 2; ++w) EXPECT_EQ(parallel[w].power, serial[w].power) << "frame " << w;
 }
 
 TEST(RangeDoppler, BinConversions) {
