@@ -95,6 +95,10 @@ class TdmCompensator {
   /// Limits: one dominant scatterer per range-Doppler cell; hypotheses congruent mod M are
   /// indistinguishable (extension at most M-fold); needs the azimuth row (or overlaps) to contain
   /// elements from at least two slots, otherwise `ambiguous` is set and k = 0 returned.
+  /// Reliability (awr1843boost, TX0/TX2/TX1, one plane wave, random az in +-60 deg, el in +-15 deg,
+  /// 3000 trials each; per-virtual-channel SNR of the range-Doppler cell): correct k in 64 % at 0 dB,
+  /// 83 % at 3 dB, 96 % at 6 dB, 99.7 % at 10 dB, 100 % at >= 15 dB. Below ~10 dB per channel a
+  /// caller should treat the extension as a guess (compare score with runner_up_score).
   /// On return `compensated` (size = array.size()) holds the snapshot compensated with the winner.
   TdmHypothesis resolve(std::span<const cf32> snapshot, double measured_velocity_mps,
                         std::span<cf32> compensated) const;
