@@ -8,3 +8,7 @@ drn_add_test(test_tracking_filters
 drn_add_test(test_tracking_tracker
   SOURCES test_initiation.cpp test_tracker.cpp
   LIBS drn::tracking)
+# Replaces the global operator new to count allocations: kept in its own binary.
+drn_add_test(test_tracking_no_allocation
+  SOURCES test_no_allocation.cpp
+  LIBS drn::tracking)

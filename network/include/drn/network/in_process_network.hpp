@@ -11,6 +11,13 @@
 // received there (hop 1); a receiver relays it (if hops < hop_limit) the same way, so hop h arrives
 // in slot k + h * slots_per_hop. A node delivers each (origin, sequence) to its tracker once and
 // relays it once. Node failure: from failure time on a node neither publishes, receives nor relays.
+//
+// One slot of the simulator, per UAV i (see tests/network/test_network_tracking.cpp):
+//   net.begin_slot(k, t_k, uav_positions);               // graph of slot k, deliveries due at k
+//   for (const RadarMessage& m : net.receive(i)) tracker[i].add(m.measurements());
+//   tracker[i].add(own_frame); net.publish(i, message_of(own_frame));
+//   tracker[i].step(t_k);
+// The message's origin_pose also gives the planner the other UAVs' last known positions.
 #include <cstdint>
 #include <functional>
 #include <random>

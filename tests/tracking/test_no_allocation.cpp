@@ -1,0 +1,118 @@
+// The per-step path allocates nothing: filter predict/update (EKF and UKF) and Tracker add/step with
+// own and late measurements (the re-filter path), once the track exists and the buffers are warm.
+// Counted by replacing the global operator new in this test binary only.
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "drn/tracking/tracker.hpp"
+#include "tracking_test_support.hpp"
+
+#if defined(__GNUC__) && !defined(__clang__)
+// The replacement pairs malloc with free on purpose; GCC cannot see that through the operators.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace drn::tracking {
+namespace {
+
+struct CountAllocations {
+  CountAllocations() {
+    g_allocations = 0;
+    g_counting = true;
+  }
+  ~CountAllocations() { g_counting = false; }
+  long count() const { return g_allocations.load(); }
+};
+
+TEST(NoAllocation, CounterSeesAnAllocation) {
+  long n = 0;
+  {
+    CountAllocations c;
+    auto* v = new std::vector<int>(10);
+    delete v;
+    n = c.count();
+  }
+  EXPECT_GE(n, 1);  // at least the buffer (the compiler may elide the new-expression of the object)
+}
+
+TEST(NoAllocation, FilterUpdates) {
+  test::Gaussian g(81);
+  const test::Sigmas sig{1.0, 0.02, 0.05};
+  for (FilterKind kind : {FilterKind::kEkf, FilterKind::kUkf}) {
+    auto f = make_filter(kind, std::make_unique<NearlyConstantVelocityModel>(0.1));
+    StateVector x;
+    x << 10, 20, 15, 1, 0, 0;
+    ASSERT_TRUE(f->initialize(x, 4.0 * StateMatrix::Identity(), 0.0));
+    std::vector<RadarMeasurement> zs;
+    for (int k = 1; k <= 50; ++k)
+      zs.push_back(test::measure(x, test::fixed_sensor(60, 0, 50), 0, 0.5 * k, kAllComponentBits, sig, g));
+    long n = 0;
+    {
+      CountAllocations c;
+      for (const RadarMeasurement& z : zs) f->update(z);
+      n = c.count();
+    }
+    EXPECT_EQ(n, 0) << f->name();
+    EXPECT_EQ(f->health().updates_applied, 50u);
+  }
+}
+
+TEST(NoAllocation, TrackerStepsWithLateMeasurements) {
+  test::Gaussian g(82);
+  const test::Sigmas sig{1.0, 0.02, 0.05};
+  const NearlyConstantVelocityModel model(0.1);
+  StateVector truth;
+  truth << 0, 0, 20, 1.5, 0.5, 0;
+  TrackerConfig cfg;
+  cfg.motion_noise = 0.1;
+  Tracker tr(cfg);
+  const std::vector<SensorState> radars = {test::fixed_sensor(70, 0, 55), test::fixed_sensor(-35, 60, 40),
+                                           test::fixed_sensor(-35, -60, 65)};
+  std::vector<RadarMeasurement> late;  // radar 1 and 2 arrive 2 slots late
+  auto slot = [&](int k) {
+    const double t = 0.5 * k;
+    tr.add(test::measure(truth, radars[0], 0, t, kRangeBit | kBearingBits, sig, g));
+    late.push_back(test::measure(truth, radars[1], 1, t, kRangeBit | kRadialVelocityBit, sig, g));
+    late.push_back(test::measure(truth, radars[2], 2, t, kRangeBit | kRadialVelocityBit, sig, g));
+    if (late.size() >= 6) {
+      tr.add(late[0]);
+      tr.add(late[1]);
+      late.erase(late.begin(), late.begin() + 2);
+    }
+    tr.step(t);
+    truth = test::propagate_truth(model, truth, 0.5, g);
+  };
+  late.reserve(16);
+  for (int k = 0; k < 40; ++k) slot(k);  // warm up: track confirmed, history buffers at steady size
+  ASSERT_EQ(tr.estimate().status, TrackStatus::kConfirmed);
+  const auto refilters_before = tr.counters().refilters;
+  long n = 0;
+  {
+    CountAllocations c;
+    for (int k = 40; k < 80; ++k) slot(k);
+    n = c.count();
+  }
+  EXPECT_EQ(n, 0);
+  EXPECT_GE(tr.counters().refilters - refilters_before, 39u);
+  EXPECT_EQ(tr.estimate().status, TrackStatus::kConfirmed);
+}
+
+}  // namespace
+}  // namespace drn::tracking
