@@ -1,7 +1,8 @@
 // Filter consistency: over 100 seeded Monte Carlo runs of a simple scenario, the average NEES of the
 // 6-D state at the last step lies inside the two-sided 95 % interval of chi-square(6 * runs) / runs,
 // for range-only (4 radars), bearing-only (3 radars) and range + Doppler (3 radars) sensing, for the EKF
-// and the UKF. The truth follows the filter's own motion model (sampled exactly), the measurements are
+// and the UKF, on the nearly-constant-velocity model and (two cases) on the random walk. The truth
+// follows the filter's own motion model (sampled exactly), the measurements are
 // made by the plain formulas of tracking_test_support.hpp, the initial state is drawn from the prior.
 #include <cstdio>
 #include <string>
@@ -35,11 +36,10 @@ struct McResult {
   double rmse_velocity_mps = 0.0;
 };
 
-McResult run_monte_carlo(FilterKind kind, const Sensing& sensing, int runs, std::uint64_t seed) {
-  constexpr double kDt = 0.5, kQ = 0.05;  // slot (s), acceleration PSD (m^2/s^3)
+McResult run_monte_carlo(FilterKind kind, const MotionModel& model, const Sensing& sensing, int runs, std::uint64_t seed) {
+  constexpr double kDt = 0.5;  // slot (s)
   constexpr int kSteps = 40;
   const test::Sigmas sig{1.0, 2.0 * std::numbers::pi / 180.0, 0.05};  // 1 m, 2 deg, 5 cm/s
-  const NearlyConstantVelocityModel model(kQ);
   StateMatrix P0 = StateMatrix::Zero();
   P0.diagonal() << 25.0, 25.0, 25.0, 1.0, 1.0, 1.0;
   StateVector x_start;
@@ -68,6 +68,7 @@ McResult run_monte_carlo(FilterKind kind, const Sensing& sensing, int runs, std:
 struct Case {
   FilterKind kind;
   int sensing;  // 0 range-only, 1 bearing-only, 2 range + Doppler
+  bool random_walk = false;  // truth and filter on the article's random walk instead of NCV
 };
 
 class Consistency : public ::testing::TestWithParam<Case> {};
@@ -79,24 +80,31 @@ TEST_P(Consistency, AverageNeesInsideTheChiSquareInterval) {
   const Case c = GetParam();
   const Sensing& sensing = sensings[static_cast<std::size_t>(c.sensing)];
   constexpr int kRuns = 100;
-  const McResult r = run_monte_carlo(c.kind, sensing, kRuns, 7 + static_cast<std::uint64_t>(c.sensing));
+  // NCV with q = 0.05 m^2/s^3; random walk with sigma = 0.3 m/s per sqrt(s) (the truth is sampled with
+  // the same slot, as the discrete model requires).
+  const NearlyConstantVelocityModel ncv(0.05);
+  const RandomWalkModel rw(0.3);
+  const MotionModel& model = c.random_walk ? static_cast<const MotionModel&>(rw) : ncv;
+  const McResult r = run_monte_carlo(c.kind, model, sensing, kRuns, 7 + static_cast<std::uint64_t>(c.sensing) + (c.random_walk ? 100 : 0));
   // Sum of kRuns independent NEES of a consistent filter ~ chi-square(6 kRuns).
   const double lo = chi_square_quantile(0.025, 6.0 * kRuns) / kRuns;
   const double hi = chi_square_quantile(0.975, 6.0 * kRuns) / kRuns;
-  std::printf("[ %s %s ] ANEES %.3f in [%.3f, %.3f], RMSE %.3f m %.3f m/s\n", c.kind == FilterKind::kEkf ? "EKF" : "UKF",
-              sensing.name, r.anees, lo, hi, r.rmse_position_m, r.rmse_velocity_mps);
+  std::printf("[ %s %s %s ] ANEES %.3f in [%.3f, %.3f], RMSE %.3f m %.3f m/s\n", c.kind == FilterKind::kEkf ? "EKF" : "UKF",
+              model.name(), sensing.name, r.anees, lo, hi, r.rmse_position_m, r.rmse_velocity_mps);
   EXPECT_GT(r.anees, lo);
   EXPECT_LT(r.anees, hi);
 }
 
 std::string case_name(const ::testing::TestParamInfo<Case>& info) {
   static const char* const kNames[] = {"RangeOnly", "BearingOnly", "RangeDoppler"};
-  return std::string(info.param.kind == FilterKind::kEkf ? "Ekf" : "Ukf") + kNames[info.param.sensing];
+  return std::string(info.param.kind == FilterKind::kEkf ? "Ekf" : "Ukf") + kNames[info.param.sensing] +
+         (info.param.random_walk ? "RandomWalk" : "");
 }
 
 INSTANTIATE_TEST_SUITE_P(Sensings, Consistency,
                          ::testing::Values(Case{FilterKind::kEkf, 0}, Case{FilterKind::kEkf, 1}, Case{FilterKind::kEkf, 2},
-                                           Case{FilterKind::kUkf, 0}, Case{FilterKind::kUkf, 1}, Case{FilterKind::kUkf, 2}),
+                                           Case{FilterKind::kUkf, 0}, Case{FilterKind::kUkf, 1}, Case{FilterKind::kUkf, 2},
+                                           Case{FilterKind::kEkf, 2, true}, Case{FilterKind::kUkf, 1, true}),
                          case_name);
 
 }  // namespace
