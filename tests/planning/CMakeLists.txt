@@ -1,0 +1,7 @@
+# tests of drn::planning
+drn_add_test(test_planning
+  SOURCES
+    test_noise_and_environment.cpp
+    test_fisher_information.cpp
+    test_optimal_geometry.cpp
+  LIBS drn::planning drn::data)
