@@ -43,6 +43,7 @@ add_subdirectory(tracking)
 add_subdirectory(network)
 add_subdirectory(planning)
 add_subdirectory(apps)
+add_subdirectory(sim)
 
 if(DRN_BUILD_TESTS)
   enable_testing()

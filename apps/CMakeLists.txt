@@ -5,6 +5,8 @@ add_executable(drn
   cmd_convert.cpp
   cmd_synth.cpp
   cmd_process.cpp
-  cmd_demo.cpp)
-target_link_libraries(drn PRIVATE drn::data drn::dsp drn::detection CLI11::CLI11 Threads::Threads drn_options)
+  cmd_demo.cpp
+  cmd_simulate.cpp
+  cmd_reproduce.cpp)
+target_link_libraries(drn PRIVATE drn::data drn::dsp drn::detection drn::sim CLI11::CLI11 Threads::Threads drn_options)
 install(TARGETS drn RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

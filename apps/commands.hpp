@@ -10,5 +10,7 @@ void register_convert(CLI::App& app);
 void register_synth(CLI::App& app);
 void register_process(CLI::App& app);
 void register_demo(CLI::App& app);
+void register_simulate(CLI::App& app);
+void register_reproduce(CLI::App& app);
 
 }  // namespace drn::cli

@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   drn::cli::register_synth(app);
   drn::cli::register_process(app);
   drn::cli::register_demo(app);
+  drn::cli::register_simulate(app);
+  drn::cli::register_reproduce(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

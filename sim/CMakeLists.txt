@@ -1,0 +1,11 @@
+# drn::sim: the world (buildings, target random walk), radar platforms (UAVs, fixed, terrestrial),
+# the scenario runner, the Monte Carlo runner, metrics and the scene picture.
+drn_add_library(sim
+  SOURCES
+    src/scenario.cpp
+    src/world.cpp
+    src/simulation.cpp
+    src/monte_carlo.cpp
+    src/scene_plot.cpp
+  PUBLIC_DEPS drn::tracking drn::planning Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE_DEPS drn::data drn::network Threads::Threads drn_opencv::imgproc drn_opencv::imgcodecs)

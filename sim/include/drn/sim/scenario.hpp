@@ -1,0 +1,168 @@
+#pragma once
+// A simulation scenario: the city, the target, the radars (UAVs, fixed radars, one terrestrial radar),
+// the noise, network, tracker and planner settings. This struct is THE one place where every parameter
+// of the simulation, stated in the article or chosen by us, has its default value; scenarios/default.json
+// writes the same values out (a test checks that the two agree), so a scenario file shows them all.
+//
+// World frame: East-North-Up (m), as everywhere in drn. Times in seconds, angles in degrees in the file.
+//
+// Parameters stated by the article (Guerra, Dardari, Djuric, "Dynamic radar networks of UAVs"):
+//   6 UAVs, 6 fixed radars, UAVs start uniformly inside a sphere of radius 30 m centred at 50 m height,
+//   target random walk at 1.5 m/s, RCS 0.1 m^2, sigma_r = sigma_0r d^2 / sqrt(RCS) with sigma_0r = 1 mm,
+//   bearing error 10 deg, communication range 100 m, single hop, safety distance 50 m, D-optimal control,
+//   EKF tracking, no measurement in NLOS.
+// Parameters we chose (not stated; each is commented where it is defined below):
+//   slot 1 s, 200 slots, 10 s warm-up excluded from the RMSE, the city (3 x 3 blocks of 30 m, streets
+//   20 m, heights 18..36 m), target at 10 m altitude in the streets with a heading random walk of
+//   0.2 rad/sqrt(s), Doppler error 0.1 m/s, bearing = azimuth AND elevation (each 10 deg), maximum
+//   detection range 300 m, UAV speed <= 5 m/s, acceleration <= 2 m/s^2, altitude 20..120 m, separation
+//   5 m, building clearance 3 m, fixed-radar placement (4 rooftop corners + 2 ground masts around the
+//   centre), the terrestrial radar at the south end of a street, fixed radars sharing over the same
+//   100 m single-hop radio, tracker NCV q = 0.3 m^2/s^3.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
+
+namespace drn::sim {
+
+/// What a radar measures.
+enum class Sensing {
+  kRanging,         ///< range only
+  kRangingDoppler,  ///< range + radial velocity
+  kBearing,         ///< azimuth (+ elevation, see NoiseSettings::bearing_includes_elevation)
+  kBearingDoppler,  ///< bearing + radial velocity
+  kFull,            ///< range + bearing + radial velocity
+};
+const char* to_string(Sensing s);
+/// Parses "ranging", "ranging_doppler", "bearing", "bearing_doppler", "full"; throws drn::InputError.
+Sensing parse_sensing(const std::string& name, const std::string& where);
+
+/// Which radars form the network under test.
+enum class NetworkKind {
+  kFixed,    ///< the fixed radars (same sensing as the UAVs)
+  kDynamic,  ///< the UAV radars, D-optimal navigation
+  kSingle,   ///< the single terrestrial radar (its own sensing, full by default)
+};
+const char* to_string(NetworkKind k);
+NetworkKind parse_network_kind(const std::string& name, const std::string& where);
+
+/// A building: closed axis-aligned box (m, ENU). Ground is z = 0.
+struct Building {
+  Eigen::Vector3d min_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max_m = Eigen::Vector3d::Zero();
+};
+
+/// The default small city: 3 x 3 blocks of 30 m x 30 m centred at -50, 0, 50 m (east and north),
+/// streets 20 m wide between them, heights 18..36 m (chosen so a target at 10 m altitude hides in the
+/// streets and the fixed radars lose it behind corners).
+std::vector<Building> default_city();
+
+struct TimeSettings {
+  double slot_s = 1.0;     ///< time between measurements / waypoints (s). Chosen: the UAVs move <= 5 m per slot.
+  int slots = 200;         ///< slots per run (the article marks every 100 slots; 200 s is 300 m of target path)
+  double warmup_s = 10.0;  ///< the first seconds (track initiation) are excluded from the RMSE (s)
+};
+
+struct TargetSettings {
+  Eigen::Vector3d start_m{-25.0, -25.0, 10.0};  ///< a street crossing of the default city, 10 m up (chosen)
+  double speed_mps = 1.5;                        ///< article
+  double heading_noise_rad_per_sqrt_s = 0.2;     ///< heading random walk density (chosen)
+  double rcs_m2 = 0.1;                           ///< article
+  std::array<double, 2> bounds_min_m{-80.0, -80.0};  ///< the target stays in this east/north rectangle
+  std::array<double, 2> bounds_max_m{80.0, 80.0};
+  double building_clearance_m = 3.0;             ///< the target keeps this far from walls (m)
+};
+
+struct NoiseSettings {
+  double range_sigma_ref_m = 0.001;   ///< sigma_0r at 1 m and 1 m^2 (article)
+  double reference_range_m = 1.0;
+  double reference_rcs_m2 = 1.0;
+  double bearing_sigma_deg = 10.0;    ///< article; the same for azimuth and elevation
+  double radial_velocity_sigma_mps = 0.1;  ///< chosen: about the velocity-bin width of the AWR1843 drone config / sqrt(12) plus margin
+  bool bearing_includes_elevation = true;  ///< chosen: a MIMO radar with a 2-D virtual array measures both
+  double max_range_m = 300.0;         ///< chosen: no detection beyond (the drone config's unambiguous range is 150 m x2)
+};
+
+struct UavSettings {
+  int count = 6;                                  ///< article
+  Eigen::Vector3d start_centre_m{15.0, -25.0, 50.0};  ///< centre of the start sphere, 50 m up (article height, chosen place)
+  double start_radius_m = 30.0;                   ///< article
+  double max_speed_mps = 5.0;                     ///< chosen (a small multicopter cruising)
+  double max_acceleration_mps2 = 2.0;             ///< chosen
+  double min_altitude_m = 40.0;                   ///< chosen: above every roof (36 m) + clearance; see below
+  double max_altitude_m = 55.0;                   ///< chosen: about the constant altitude of the article's Fig. 3. With a
+                                                  ///< 50 m safety distance a UAV can then never hover straight above
+                                                  ///< a low target, where world-frame azimuth is singular
+  double min_separation_m = 5.0;                  ///< chosen
+  double safety_distance_m = 50.0;                ///< article (Fig. 4)
+  double building_clearance_m = 3.0;              ///< chosen
+};
+
+struct FixedRadar {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+};
+/// Default placement (chosen): four radars on the inner roof corners of the corner blocks (2 m above
+/// the roof) and two on 4 m ground masts east and west of the city; neighbours within 53..72 m, so each
+/// has two radio neighbours at the 100 m range.
+std::vector<FixedRadar> default_fixed_radars();
+
+struct SingleRadarSettings {
+  Eigen::Vector3d position_m{-25.0, -85.0, 4.0};  ///< chosen: on a mast at the south end of a street
+  Sensing sensing = Sensing::kFull;               ///< article
+};
+
+struct NodeFailureSetting {
+  int node = 0;         ///< index within the network under test
+  double time_s = 0.0;  ///< dead from this time on
+};
+
+struct NetworkSettings {
+  double radio_range_m = 100.0;  ///< article
+  int hop_limit = 1;             ///< article: single hop
+  int slots_per_hop = 1;         ///< one slot of delay per hop (chosen)
+  double packet_loss_probability = 0.0;
+  std::vector<NodeFailureSetting> failures;  ///< applied to the UAV and fixed networks
+};
+
+struct TrackerSettings {
+  std::string filter = "ekf";          ///< "ekf" (article) or "ukf"
+  double motion_noise_m2_per_s3 = 0.3; ///< NCV acceleration PSD: (1.5 m/s)^2 (0.2 rad/sqrt s)^2 = 0.09 from the heading walk, x3 for the turns at walls
+};
+
+struct PlannerSettings {
+  std::string criterion = "D";     ///< article: D-optimal
+  int sphere_directions = 24;      ///< candidates (see drn::planning::PlannerConfig); fewer than the
+  int ring_directions = 12;        ///< planner's defaults to fit the Monte Carlo time budget
+  int refine_max_evaluations = 40;
+};
+
+struct Scenario {
+  std::string description = "Default scenario: a 3 x 3 block city, a drone at 10 m in the streets, 6 UAV radars, 6 fixed radars, 1 terrestrial radar";
+  Sensing sensing = Sensing::kRanging;  ///< of the UAVs and the fixed radars
+  TimeSettings time;
+  std::vector<Building> buildings = default_city();
+  TargetSettings target;
+  NoiseSettings noise;
+  UavSettings uavs;
+  std::vector<FixedRadar> fixed_radars = default_fixed_radars();
+  SingleRadarSettings single_radar;
+  NetworkSettings network;
+  TrackerSettings tracker;
+  PlannerSettings planner;
+};
+
+/// Reads a scenario file. Missing keys keep their defaults; unknown keys, wrong types and invalid values
+/// throw drn::InputError naming the file, the key path and the value.
+Scenario load_scenario(const std::string& path);
+/// Same, from parsed JSON; `source` names it in errors.
+Scenario scenario_from_json(const nlohmann::json& j, const std::string& source);
+/// Every parameter, as a scenario file holds it.
+nlohmann::json to_json(const Scenario& s);
+/// Throws drn::InputError (naming `source` and the field) if a value is out of its range.
+void validate(const Scenario& s, const std::string& source);
+
+}  // namespace drn::sim

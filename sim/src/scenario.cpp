@@ -1,0 +1,402 @@
+#include "drn/sim/scenario.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "drn/data/errors.hpp"
+
+namespace drn::sim {
+
+using nlohmann::json;
+
+const char* to_string(Sensing s) {
+  switch (s) {
+    case Sensing::kRanging: return "ranging";
+    case Sensing::kRangingDoppler: return "ranging_doppler";
+    case Sensing::kBearing: return "bearing";
+    case Sensing::kBearingDoppler: return "bearing_doppler";
+    case Sensing::kFull: return "full";
+  }
+  return "?";
+}
+
+Sensing parse_sensing(const std::string& name, const std::string& where) {
+  for (Sensing s : {Sensing::kRanging, Sensing::kRangingDoppler, Sensing::kBearing, Sensing::kBearingDoppler,
+                    Sensing::kFull})
+    if (name == to_string(s)) return s;
+  throw InputError(where + ": sensing '" + name +
+                   "' is not one of ranging, ranging_doppler, bearing, bearing_doppler, full");
+}
+
+const char* to_string(NetworkKind k) {
+  switch (k) {
+    case NetworkKind::kFixed: return "fixed";
+    case NetworkKind::kDynamic: return "dynamic";
+    case NetworkKind::kSingle: return "single";
+  }
+  return "?";
+}
+
+NetworkKind parse_network_kind(const std::string& name, const std::string& where) {
+  for (NetworkKind k : {NetworkKind::kFixed, NetworkKind::kDynamic, NetworkKind::kSingle})
+    if (name == to_string(k)) return k;
+  throw InputError(where + ": network '" + name + "' is not one of fixed, dynamic, single");
+}
+
+std::vector<Building> default_city() {
+  // Heights per block, rows north = -50, 0, 50 (index j), columns east = -50, 0, 50 (index i).
+  const double heights[3][3] = {{18.0, 30.0, 26.0}, {28.0, 36.0, 22.0}, {24.0, 32.0, 20.0}};
+  std::vector<Building> city;
+  for (int j = 0; j < 3; ++j) {
+    for (int i = 0; i < 3; ++i) {
+      const double ce = -50.0 + 50.0 * i, cn = -50.0 + 50.0 * j;
+      city.push_back({Eigen::Vector3d(ce - 15.0, cn - 15.0, 0.0), Eigen::Vector3d(ce + 15.0, cn + 15.0, heights[j][i])});
+    }
+  }
+  return city;
+}
+
+std::vector<FixedRadar> default_fixed_radars() {
+  // Inner corners of the corner blocks (roof + 2 m), and two ground masts east and west.
+  return {{Eigen::Vector3d(36.0, 36.0, 22.0)},  {Eigen::Vector3d(75.0, 0.0, 4.0)},
+          {Eigen::Vector3d(36.0, -36.0, 28.0)}, {Eigen::Vector3d(-36.0, -36.0, 20.0)},
+          {Eigen::Vector3d(-75.0, 0.0, 4.0)},   {Eigen::Vector3d(-36.0, 36.0, 26.0)}};
+}
+
+namespace {
+
+// Reads one JSON object, remembering which keys it used, so that unknown keys are reported.
+class ObjectReader {
+ public:
+  ObjectReader(const json& j, std::string path, const std::string& source) : j_(j), path_(std::move(path)), source_(source) {
+    if (!j_.is_object()) fail(path_, j_, "an object");
+  }
+  ~ObjectReader() = default;
+
+  [[noreturn]] void fail(const std::string& key, const json& value, const std::string& expected) const {
+    throw InputError(source_ + ": key '" + key + "' has value " + value.dump() + ", expected " + expected);
+  }
+  std::string key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const json* find(const std::string& key) {
+    used_.insert(key);
+    auto it = j_.find(key);
+    return it == j_.end() ? nullptr : &*it;
+  }
+  void number(const std::string& key, double& v) {
+    if (const json* x = find(key)) {
+      if (!x->is_number() || !std::isfinite(x->get<double>())) fail(key_path(key), *x, "a finite number");
+      v = x->get<double>();
+    }
+  }
+  void integer(const std::string& key, int& v) {
+    if (const json* x = find(key)) {
+      if (!x->is_number_integer()) fail(key_path(key), *x, "an integer");
+      v = x->get<int>();
+    }
+  }
+  void boolean(const std::string& key, bool& v) {
+    if (const json* x = find(key)) {
+      if (!x->is_boolean()) fail(key_path(key), *x, "true or false");
+      v = x->get<bool>();
+    }
+  }
+  void string(const std::string& key, std::string& v) {
+    if (const json* x = find(key)) {
+      if (!x->is_string()) fail(key_path(key), *x, "a string");
+      v = x->get<std::string>();
+    }
+  }
+  static Eigen::Vector3d vec3(const json& x, const std::string& kp, const ObjectReader& r) {
+    if (!x.is_array() || x.size() != 3) r.fail(kp, x, "[x, y, z] (3 numbers)");
+    Eigen::Vector3d v;
+    for (int i = 0; i < 3; ++i) {
+      if (!x[i].is_number() || !std::isfinite(x[i].get<double>())) r.fail(kp, x, "[x, y, z] (3 finite numbers)");
+      v[i] = x[i].get<double>();
+    }
+    return v;
+  }
+  void vector3(const std::string& key, Eigen::Vector3d& v) {
+    if (const json* x = find(key)) v = vec3(*x, key_path(key), *this);
+  }
+  void pair(const std::string& key, std::array<double, 2>& v) {
+    if (const json* x = find(key)) {
+      if (!x->is_array() || x->size() != 2 || !(*x)[0].is_number() || !(*x)[1].is_number())
+        fail(key_path(key), *x, "[east, north] (2 numbers)");
+      v = {(*x)[0].get<double>(), (*x)[1].get<double>()};
+    }
+  }
+  /// Call when done: unknown keys are errors (a typo must not be silently ignored).
+  void finish() const {
+    for (auto it = j_.begin(); it != j_.end(); ++it)
+      if (!used_.count(it.key()))
+        throw InputError(source_ + ": unknown key '" + key_path(it.key()) + "'");
+  }
+  const std::string& path() const { return path_; }
+  const std::string& source() const { return source_; }
+
+ private:
+  const json& j_;
+  std::string path_;
+  const std::string& source_;
+  std::set<std::string> used_;
+};
+
+json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+void require(bool ok, const std::string& source, const std::string& key, double value, const char* expected) {
+  if (!ok) {
+    std::ostringstream os;
+    os << source << ": key '" << key << "' has value " << value << ", expected " << expected;
+    throw InputError(os.str());
+  }
+}
+
+}  // namespace
+
+Scenario scenario_from_json(const json& j, const std::string& source) {
+  Scenario s;
+  ObjectReader root(j, "", source);
+  root.string("description", s.description);
+  std::string sensing = to_string(s.sensing);
+  root.string("sensing", sensing);
+  s.sensing = parse_sensing(sensing, source + ": key 'sensing'");
+
+  if (const json* x = root.find("time")) {
+    ObjectReader r(*x, "time", source);
+    r.number("slot_s", s.time.slot_s);
+    r.integer("slots", s.time.slots);
+    r.number("warmup_s", s.time.warmup_s);
+    r.finish();
+  }
+  if (const json* x = root.find("buildings")) {
+    if (!x->is_array()) root.fail("buildings", *x, "an array of {min_m, max_m}");
+    s.buildings.clear();
+    for (std::size_t i = 0; i < x->size(); ++i) {
+      ObjectReader r((*x)[i], "buildings[" + std::to_string(i) + "]", source);
+      Building b;
+      r.vector3("min_m", b.min_m);
+      r.vector3("max_m", b.max_m);
+      r.finish();
+      s.buildings.push_back(b);
+    }
+  }
+  if (const json* x = root.find("target")) {
+    ObjectReader r(*x, "target", source);
+    r.vector3("start_m", s.target.start_m);
+    r.number("speed_mps", s.target.speed_mps);
+    r.number("heading_noise_rad_per_sqrt_s", s.target.heading_noise_rad_per_sqrt_s);
+    r.number("rcs_m2", s.target.rcs_m2);
+    r.pair("bounds_min_m", s.target.bounds_min_m);
+    r.pair("bounds_max_m", s.target.bounds_max_m);
+    r.number("building_clearance_m", s.target.building_clearance_m);
+    r.finish();
+  }
+  if (const json* x = root.find("noise")) {
+    ObjectReader r(*x, "noise", source);
+    r.number("range_sigma_ref_m", s.noise.range_sigma_ref_m);
+    r.number("reference_range_m", s.noise.reference_range_m);
+    r.number("reference_rcs_m2", s.noise.reference_rcs_m2);
+    r.number("bearing_sigma_deg", s.noise.bearing_sigma_deg);
+    r.number("radial_velocity_sigma_mps", s.noise.radial_velocity_sigma_mps);
+    r.boolean("bearing_includes_elevation", s.noise.bearing_includes_elevation);
+    r.number("max_range_m", s.noise.max_range_m);
+    r.finish();
+  }
+  if (const json* x = root.find("uavs")) {
+    ObjectReader r(*x, "uavs", source);
+    r.integer("count", s.uavs.count);
+    r.vector3("start_centre_m", s.uavs.start_centre_m);
+    r.number("start_radius_m", s.uavs.start_radius_m);
+    r.number("max_speed_mps", s.uavs.max_speed_mps);
+    r.number("max_acceleration_mps2", s.uavs.max_acceleration_mps2);
+    r.number("min_altitude_m", s.uavs.min_altitude_m);
+    r.number("max_altitude_m", s.uavs.max_altitude_m);
+    r.number("min_separation_m", s.uavs.min_separation_m);
+    r.number("safety_distance_m", s.uavs.safety_distance_m);
+    r.number("building_clearance_m", s.uavs.building_clearance_m);
+    r.finish();
+  }
+  if (const json* x = root.find("fixed_radars")) {
+    if (!x->is_array()) root.fail("fixed_radars", *x, "an array of {position_m}");
+    s.fixed_radars.clear();
+    for (std::size_t i = 0; i < x->size(); ++i) {
+      ObjectReader r((*x)[i], "fixed_radars[" + std::to_string(i) + "]", source);
+      FixedRadar f;
+      r.vector3("position_m", f.position_m);
+      r.finish();
+      s.fixed_radars.push_back(f);
+    }
+  }
+  if (const json* x = root.find("single_radar")) {
+    ObjectReader r(*x, "single_radar", source);
+    r.vector3("position_m", s.single_radar.position_m);
+    std::string name = to_string(s.single_radar.sensing);
+    r.string("sensing", name);
+    s.single_radar.sensing = parse_sensing(name, source + ": key 'single_radar.sensing'");
+    r.finish();
+  }
+  if (const json* x = root.find("network")) {
+    ObjectReader r(*x, "network", source);
+    r.number("radio_range_m", s.network.radio_range_m);
+    r.integer("hop_limit", s.network.hop_limit);
+    r.integer("slots_per_hop", s.network.slots_per_hop);
+    r.number("packet_loss_probability", s.network.packet_loss_probability);
+    if (const json* f = r.find("failures")) {
+      if (!f->is_array()) r.fail("network.failures", *f, "an array of {node, time_s}");
+      for (std::size_t i = 0; i < f->size(); ++i) {
+        ObjectReader fr((*f)[i], "network.failures[" + std::to_string(i) + "]", source);
+        NodeFailureSetting nf;
+        fr.integer("node", nf.node);
+        fr.number("time_s", nf.time_s);
+        fr.finish();
+        s.network.failures.push_back(nf);
+      }
+    }
+    r.finish();
+  }
+  if (const json* x = root.find("tracker")) {
+    ObjectReader r(*x, "tracker", source);
+    r.string("filter", s.tracker.filter);
+    r.number("motion_noise_m2_per_s3", s.tracker.motion_noise_m2_per_s3);
+    r.finish();
+  }
+  if (const json* x = root.find("planner")) {
+    ObjectReader r(*x, "planner", source);
+    r.string("criterion", s.planner.criterion);
+    r.integer("sphere_directions", s.planner.sphere_directions);
+    r.integer("ring_directions", s.planner.ring_directions);
+    r.integer("refine_max_evaluations", s.planner.refine_max_evaluations);
+    r.finish();
+  }
+  root.finish();
+  validate(s, source);
+  return s;
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the scenario file");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InputError(path + ": not valid JSON (" + e.what() + ")");
+  }
+  return scenario_from_json(j, path);
+}
+
+void validate(const Scenario& s, const std::string& src) {
+  require(s.time.slot_s > 0.0, src, "time.slot_s", s.time.slot_s, "> 0");
+  require(s.time.slots >= 2, src, "time.slots", s.time.slots, ">= 2");
+  require(s.time.warmup_s >= 0.0 && s.time.warmup_s < s.time.slot_s * s.time.slots, src, "time.warmup_s",
+          s.time.warmup_s, "in [0, slot_s * slots)");
+  for (std::size_t i = 0; i < s.buildings.size(); ++i)
+    for (int a = 0; a < 3; ++a)
+      require(s.buildings[i].min_m[a] <= s.buildings[i].max_m[a], src,
+              "buildings[" + std::to_string(i) + "].min_m", s.buildings[i].min_m[a], "<= max_m on every axis");
+  require(s.target.speed_mps >= 0.0, src, "target.speed_mps", s.target.speed_mps, ">= 0");
+  require(s.target.heading_noise_rad_per_sqrt_s >= 0.0, src, "target.heading_noise_rad_per_sqrt_s",
+          s.target.heading_noise_rad_per_sqrt_s, ">= 0");
+  require(s.target.rcs_m2 > 0.0, src, "target.rcs_m2", s.target.rcs_m2, "> 0");
+  for (int a = 0; a < 2; ++a) {
+    require(s.target.bounds_min_m[a] < s.target.bounds_max_m[a], src, "target.bounds_min_m", s.target.bounds_min_m[a],
+            "< bounds_max_m");
+    require(s.target.start_m[a] >= s.target.bounds_min_m[a] && s.target.start_m[a] <= s.target.bounds_max_m[a], src,
+            "target.start_m", s.target.start_m[a], "inside target.bounds_min_m .. bounds_max_m");
+  }
+  require(s.target.building_clearance_m >= 0.0, src, "target.building_clearance_m", s.target.building_clearance_m, ">= 0");
+  require(s.noise.range_sigma_ref_m > 0.0, src, "noise.range_sigma_ref_m", s.noise.range_sigma_ref_m, "> 0");
+  require(s.noise.reference_range_m > 0.0, src, "noise.reference_range_m", s.noise.reference_range_m, "> 0");
+  require(s.noise.reference_rcs_m2 > 0.0, src, "noise.reference_rcs_m2", s.noise.reference_rcs_m2, "> 0");
+  require(s.noise.bearing_sigma_deg > 0.0 && s.noise.bearing_sigma_deg < 90.0, src, "noise.bearing_sigma_deg",
+          s.noise.bearing_sigma_deg, "in (0, 90)");
+  require(s.noise.radial_velocity_sigma_mps > 0.0, src, "noise.radial_velocity_sigma_mps",
+          s.noise.radial_velocity_sigma_mps, "> 0");
+  require(s.noise.max_range_m > 0.0, src, "noise.max_range_m", s.noise.max_range_m, "> 0");
+  require(s.uavs.count >= 1 && s.uavs.count <= 64, src, "uavs.count", s.uavs.count, "in 1..64");
+  require(s.uavs.start_radius_m >= 0.0, src, "uavs.start_radius_m", s.uavs.start_radius_m, ">= 0");
+  require(s.uavs.max_speed_mps > 0.0, src, "uavs.max_speed_mps", s.uavs.max_speed_mps, "> 0");
+  require(s.uavs.max_acceleration_mps2 > 0.0, src, "uavs.max_acceleration_mps2", s.uavs.max_acceleration_mps2, "> 0");
+  require(s.uavs.min_altitude_m < s.uavs.max_altitude_m, src, "uavs.min_altitude_m", s.uavs.min_altitude_m,
+          "< uavs.max_altitude_m");
+  require(s.uavs.min_separation_m >= 0.0, src, "uavs.min_separation_m", s.uavs.min_separation_m, ">= 0");
+  require(s.uavs.safety_distance_m >= 0.0, src, "uavs.safety_distance_m", s.uavs.safety_distance_m, ">= 0");
+  require(s.uavs.building_clearance_m >= 0.0, src, "uavs.building_clearance_m", s.uavs.building_clearance_m, ">= 0");
+  require(!s.fixed_radars.empty() && s.fixed_radars.size() <= 64, src, "fixed_radars (count)",
+          static_cast<double>(s.fixed_radars.size()), "1..64 radars");
+  require(s.network.radio_range_m > 0.0, src, "network.radio_range_m", s.network.radio_range_m, "> 0");
+  require(s.network.hop_limit >= 1, src, "network.hop_limit", s.network.hop_limit, ">= 1");
+  require(s.network.slots_per_hop >= 1, src, "network.slots_per_hop", s.network.slots_per_hop, ">= 1");
+  require(s.network.packet_loss_probability >= 0.0 && s.network.packet_loss_probability <= 1.0, src,
+          "network.packet_loss_probability", s.network.packet_loss_probability, "in [0, 1]");
+  for (std::size_t i = 0; i < s.network.failures.size(); ++i)
+    require(s.network.failures[i].node >= 0, src, "network.failures[" + std::to_string(i) + "].node",
+            s.network.failures[i].node, ">= 0");
+  if (s.tracker.filter != "ekf" && s.tracker.filter != "ukf")
+    throw InputError(src + ": key 'tracker.filter' has value \"" + s.tracker.filter + "\", expected \"ekf\" or \"ukf\"");
+  require(s.tracker.motion_noise_m2_per_s3 > 0.0, src, "tracker.motion_noise_m2_per_s3",
+          s.tracker.motion_noise_m2_per_s3, "> 0");
+  if (s.planner.criterion != "D" && s.planner.criterion != "A" && s.planner.criterion != "E")
+    throw InputError(src + ": key 'planner.criterion' has value \"" + s.planner.criterion + "\", expected \"D\", \"A\" or \"E\"");
+  require(s.planner.sphere_directions >= 0, src, "planner.sphere_directions", s.planner.sphere_directions, ">= 0");
+  require(s.planner.ring_directions >= 0, src, "planner.ring_directions", s.planner.ring_directions, ">= 0");
+  require(s.planner.refine_max_evaluations >= 0, src, "planner.refine_max_evaluations",
+          s.planner.refine_max_evaluations, ">= 0");
+}
+
+json to_json(const Scenario& s) {
+  json j;
+  j["description"] = s.description;
+  j["sensing"] = to_string(s.sensing);
+  j["time"] = {{"slot_s", s.time.slot_s}, {"slots", s.time.slots}, {"warmup_s", s.time.warmup_s}};
+  json b = json::array();
+  for (const Building& x : s.buildings) b.push_back({{"min_m", vec(x.min_m)}, {"max_m", vec(x.max_m)}});
+  j["buildings"] = b;
+  j["target"] = {{"start_m", vec(s.target.start_m)},
+                 {"speed_mps", s.target.speed_mps},
+                 {"heading_noise_rad_per_sqrt_s", s.target.heading_noise_rad_per_sqrt_s},
+                 {"rcs_m2", s.target.rcs_m2},
+                 {"bounds_min_m", s.target.bounds_min_m},
+                 {"bounds_max_m", s.target.bounds_max_m},
+                 {"building_clearance_m", s.target.building_clearance_m}};
+  j["noise"] = {{"range_sigma_ref_m", s.noise.range_sigma_ref_m},
+                {"reference_range_m", s.noise.reference_range_m},
+                {"reference_rcs_m2", s.noise.reference_rcs_m2},
+                {"bearing_sigma_deg", s.noise.bearing_sigma_deg},
+                {"radial_velocity_sigma_mps", s.noise.radial_velocity_sigma_mps},
+                {"bearing_includes_elevation", s.noise.bearing_includes_elevation},
+                {"max_range_m", s.noise.max_range_m}};
+  j["uavs"] = {{"count", s.uavs.count},
+               {"start_centre_m", vec(s.uavs.start_centre_m)},
+               {"start_radius_m", s.uavs.start_radius_m},
+               {"max_speed_mps", s.uavs.max_speed_mps},
+               {"max_acceleration_mps2", s.uavs.max_acceleration_mps2},
+               {"min_altitude_m", s.uavs.min_altitude_m},
+               {"max_altitude_m", s.uavs.max_altitude_m},
+               {"min_separation_m", s.uavs.min_separation_m},
+               {"safety_distance_m", s.uavs.safety_distance_m},
+               {"building_clearance_m", s.uavs.building_clearance_m}};
+  json f = json::array();
+  for (const FixedRadar& x : s.fixed_radars) f.push_back({{"position_m", vec(x.position_m)}});
+  j["fixed_radars"] = f;
+  j["single_radar"] = {{"position_m", vec(s.single_radar.position_m)}, {"sensing", to_string(s.single_radar.sensing)}};
+  json fails = json::array();
+  for (const NodeFailureSetting& x : s.network.failures) fails.push_back({{"node", x.node}, {"time_s", x.time_s}});
+  j["network"] = {{"radio_range_m", s.network.radio_range_m},
+                  {"hop_limit", s.network.hop_limit},
+                  {"slots_per_hop", s.network.slots_per_hop},
+                  {"packet_loss_probability", s.network.packet_loss_probability},
+                  {"failures", fails}};
+  j["tracker"] = {{"filter", s.tracker.filter}, {"motion_noise_m2_per_s3", s.tracker.motion_noise_m2_per_s3}};
+  j["planner"] = {{"criterion", s.planner.criterion},
+                  {"sphere_directions", s.planner.sphere_directions},
+                  {"ring_directions", s.planner.ring_directions},
+                  {"refine_max_evaluations", s.planner.refine_max_evaluations}};
+  return j;
+}
+
+}  // namespace drn::sim

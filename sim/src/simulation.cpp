@@ -1,0 +1,360 @@
+#include "drn/sim/simulation.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numbers>
+#include <random>
+
+#include <Eigen/Cholesky>
+
+#include "drn/data/errors.hpp"
+#include "drn/network/in_process_network.hpp"
+#include "drn/planning/noise_models.hpp"
+#include "drn/planning/waypoint_planner.hpp"
+#include "drn/tracking/measurement_models.hpp"
+#include "drn/tracking/tracker.hpp"
+
+namespace drn::sim {
+
+namespace {
+
+using tracking::Component;
+using tracking::RadarMeasurement;
+using tracking::TrackStatus;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The article's noise law with a detection range limit: beyond max_range the radar detects nothing,
+// so the planner must not count on it there either.
+class RangeLimitedNoise final : public planning::MeasurementNoiseModel {
+ public:
+  RangeLimitedNoise(const NoiseSettings& n)
+      : article_(planning::ArticleNoiseParameters{n.range_sigma_ref_m, n.reference_range_m, n.reference_rcs_m2,
+                                                  n.bearing_sigma_deg * std::numbers::pi / 180.0,
+                                                  n.radial_velocity_sigma_mps, 1e-6}),
+        max_range_m_(n.max_range_m) {}
+  bool variances(double range_m, double rcs_m2, planning::ComponentVariances& v) const override {
+    if (!(range_m <= max_range_m_)) return false;
+    return article_.variances(range_m, rcs_m2, v);
+  }
+
+ private:
+  planning::ArticleNoiseModel article_;
+  double max_range_m_;
+};
+
+struct Node {
+  int id = 0;
+  bool is_uav = false;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
+  std::uint8_t mask = 0;
+  double failure_time_s = std::numeric_limits<double>::infinity();
+  std::unique_ptr<tracking::Tracker> tracker;
+  // Last known pose of every other node (from the messages it received) and its time.
+  std::vector<tracking::SensorState> known_pose;
+  std::vector<double> known_time_s;
+  bool alive(double t) const { return t < failure_time_s; }
+};
+
+std::vector<Eigen::Vector3d> uav_start_positions(const Scenario& s, const World& world, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Eigen::Vector3d> out;
+  const UavSettings& c = s.uavs;
+  for (int i = 0; i < c.count; ++i) {
+    bool placed = false;
+    for (int attempt = 0; attempt < 10000 && !placed; ++attempt) {
+      const Eigen::Vector3d d(u(rng), u(rng), u(rng));
+      if (d.squaredNorm() > 1.0) continue;  // uniform in the ball by rejection from the cube
+      const Eigen::Vector3d p = c.start_centre_m + c.start_radius_m * d;
+      if (p.z() < c.min_altitude_m || p.z() > c.max_altitude_m) continue;
+      if (world.blocked_point(p, c.building_clearance_m)) continue;
+      bool separated = true;
+      for (const Eigen::Vector3d& q : out) separated = separated && (p - q).norm() >= c.min_separation_m;
+      if (!separated) continue;
+      out.push_back(p);
+      placed = true;
+    }
+    if (!placed)
+      throw InputError("scenario: cannot place UAV " + std::to_string(i) +
+                       " inside the start sphere (uavs.start_centre_m, start_radius_m) within the altitude band, "
+                       "clear of buildings and separated from the others");
+  }
+  return out;
+}
+
+tracking::TrackerConfig tracker_config(const Scenario& s) {
+  tracking::TrackerConfig c;
+  c.filter = s.tracker.filter == "ukf" ? tracking::FilterKind::kUkf : tracking::FilterKind::kEkf;
+  c.motion = tracking::MotionModelKind::kNearlyConstantVelocity;
+  c.motion_noise = s.tracker.motion_noise_m2_per_s3;
+  // Targets of interest fly low between buildings: picks the mirror root of coplanar multilateration.
+  c.init_altitude_hint_m = s.target.start_m.z();
+  c.history_s = std::max(5.0, (s.network.hop_limit * s.network.slots_per_hop + 2) * s.time.slot_s);
+  c.init_window_s = std::max(1.0, s.network.slots_per_hop * s.time.slot_s);
+  return c;
+}
+
+planning::PlannerConfig planner_config(const Scenario& s) {
+  planning::PlannerConfig c;
+  c.slot_s = s.time.slot_s;
+  c.max_speed_mps = s.uavs.max_speed_mps;
+  c.max_acceleration_mps2 = s.uavs.max_acceleration_mps2;
+  c.min_altitude_m = s.uavs.min_altitude_m;
+  c.max_altitude_m = s.uavs.max_altitude_m;
+  c.min_separation_m = s.uavs.min_separation_m;
+  c.target_safety_distance_m = s.uavs.safety_distance_m;
+  c.criterion = s.planner.criterion == "A" ? planning::Criterion::kA
+                : s.planner.criterion == "E" ? planning::Criterion::kE
+                                             : planning::Criterion::kD;
+  c.block = planning::InformationBlock::kPosition;
+  c.sphere_directions = s.planner.sphere_directions;
+  c.ring_directions = s.planner.ring_directions;
+  c.refine_max_evaluations = s.planner.refine_max_evaluations;
+  return c;
+}
+
+}  // namespace
+
+std::uint8_t sensing_mask(Sensing s, bool with_elevation) {
+  const std::uint8_t bearing = with_elevation ? tracking::kBearingBits : tracking::kAzimuthBit;
+  switch (s) {
+    case Sensing::kRanging: return tracking::kRangeBit;
+    case Sensing::kRangingDoppler: return tracking::kRangeBit | tracking::kRadialVelocityBit;
+    case Sensing::kBearing: return bearing;
+    case Sensing::kBearingDoppler: return bearing | tracking::kRadialVelocityBit;
+    case Sensing::kFull: return tracking::kRangeBit | bearing | tracking::kRadialVelocityBit;
+  }
+  return 0;
+}
+
+RunResult simulate_run(const Scenario& s, const World& world, const NetworkUnderTest& config, std::uint64_t run_seed,
+                       bool record_trace) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  RunResult result;
+  result.config = config;
+  result.seed = run_seed;
+  const double dt = s.time.slot_s;
+  const int slots = s.time.slots;
+
+  // Streams: the target path and the UAV starts depend on the run seed only (paired networks).
+  std::mt19937_64 target_rng(mix_seed(run_seed, 1));
+  std::mt19937_64 start_rng(mix_seed(run_seed, 2));
+  std::mt19937_64 noise_rng(mix_seed(run_seed, 10 + static_cast<std::uint64_t>(config.network)));
+  const std::vector<TargetSample> truth = target_random_walk(s.target, world, dt, slots, target_rng);
+  const std::vector<Eigen::Vector3d> uav_starts = uav_start_positions(s, world, start_rng);
+
+  // The network's nodes.
+  std::vector<Node> nodes;
+  const tracking::TrackerConfig tcfg = tracker_config(s);
+  auto add_node = [&](const Eigen::Vector3d& p, bool uav, Sensing sensing) {
+    Node n;
+    n.id = static_cast<int>(nodes.size());
+    n.is_uav = uav;
+    n.position_m = p;
+    n.mask = sensing_mask(sensing, s.noise.bearing_includes_elevation);
+    n.tracker = std::make_unique<tracking::Tracker>(tcfg);
+    nodes.push_back(std::move(n));
+  };
+  if (config.network == NetworkKind::kDynamic)
+    for (const Eigen::Vector3d& p : uav_starts) add_node(p, true, config.sensing);
+  else if (config.network == NetworkKind::kFixed)
+    for (const FixedRadar& f : s.fixed_radars) add_node(f.position_m, false, config.sensing);
+  else
+    add_node(s.single_radar.position_m, false, s.single_radar.sensing);
+  const int n_nodes = static_cast<int>(nodes.size());
+  for (Node& n : nodes) {
+    n.known_pose.assign(static_cast<std::size_t>(n_nodes), {});
+    n.known_time_s.assign(static_cast<std::size_t>(n_nodes), -std::numeric_limits<double>::infinity());
+  }
+
+  network::NetworkConfig ncfg;
+  ncfg.node_count = n_nodes;
+  ncfg.radio_range_m = s.network.radio_range_m;
+  ncfg.hop_limit = s.network.hop_limit;
+  ncfg.slots_per_hop = s.network.slots_per_hop;
+  ncfg.packet_loss_probability = s.network.packet_loss_probability;
+  ncfg.seed = mix_seed(run_seed, 20 + static_cast<std::uint64_t>(config.network));
+  if (config.network != NetworkKind::kSingle) {
+    for (const NodeFailureSetting& f : s.network.failures) {
+      if (f.node < n_nodes) {
+        ncfg.failures.push_back({f.node, f.time_s});
+        nodes[static_cast<std::size_t>(f.node)].failure_time_s = f.time_s;
+      }
+    }
+  }
+  network::InProcessNetwork net(ncfg);
+
+  const RangeLimitedNoise noise(s.noise);
+  const planning::WaypointPlanner planner(planner_config(s), noise, &world);
+  const double rcs = s.target.rcs_m2;
+  std::normal_distribution<double> gauss(0.0, 1.0);
+
+  std::vector<Eigen::Vector3d> positions(static_cast<std::size_t>(n_nodes));
+  std::vector<planning::PlannedRadar> others;
+  std::vector<Eigen::Vector3d> next_pos(static_cast<std::size_t>(n_nodes)), next_vel(static_cast<std::size_t>(n_nodes));
+
+  double sum_e2_p = 0.0, sum_e2_v = 0.0, sum_nees = 0.0;
+  std::int64_t samples = 0, node_slots = 0, nlos_slots = 0, scored_slots = 0;
+  std::vector<double> gap_s(static_cast<std::size_t>(n_nodes), 0.0), lost_s(static_cast<std::size_t>(n_nodes), 0.0);
+  double longest_gap = 0.0;
+  if (record_trace) result.trace.reserve(static_cast<std::size_t>(slots));
+
+  for (int k = 0; k < slots; ++k) {
+    const double t = k * dt;
+    const TargetSample& target = truth[static_cast<std::size_t>(k)];
+    for (int i = 0; i < n_nodes; ++i) positions[static_cast<std::size_t>(i)] = nodes[static_cast<std::size_t>(i)].position_m;
+    net.begin_slot(k, t, positions);
+
+    SlotTrace trace;
+    if (record_trace) {
+      trace.truth = target;
+      trace.node_position_m = positions;
+      trace.estimate_position_m.assign(static_cast<std::size_t>(n_nodes), Eigen::Vector3d::Constant(kNaN));
+      trace.estimate_velocity_mps.assign(static_cast<std::size_t>(n_nodes), Eigen::Vector3d::Constant(kNaN));
+      trace.track_status.assign(static_cast<std::size_t>(n_nodes), 0);
+      trace.line_of_sight.assign(static_cast<std::size_t>(n_nodes), false);
+      trace.alive.assign(static_cast<std::size_t>(n_nodes), false);
+    }
+    const bool scored = t >= s.time.warmup_s;
+    bool anyone_sees = false;
+    tracking::StateVector x_true;
+    x_true << target.position_m, target.velocity_mps;
+
+    for (Node& n : nodes) {
+      if (!n.alive(t)) continue;
+      const std::size_t ni = static_cast<std::size_t>(n.id);
+      // 1. Own measurement.
+      network::RadarMessage msg;
+      msg.measurement_time_s = t;
+      msg.origin_pose.position_m = n.position_m;
+      msg.origin_pose.velocity_mps = n.velocity_mps;
+      const double range = (target.position_m - n.position_m).norm();
+      planning::ComponentVariances var{};
+      const bool seen = range > tracking::kMinRange_m && world.line_of_sight(n.position_m, target.position_m) &&
+                        noise.variances(range, rcs, var);
+      if (seen) {
+        RadarMeasurement z;
+        z.sensor_id = n.id;
+        z.time_s = t;
+        z.sensor = msg.origin_pose;
+        for (int c = 0; c < tracking::kNumComponents; ++c) {
+          if (!(n.mask & (1u << c))) continue;
+          const Component comp = static_cast<Component>(c);
+          double h = 0.0;
+          tracking::evaluate_component(comp, x_true, z.sensor, h);
+          double value = h + std::sqrt(var[static_cast<std::size_t>(c)]) * gauss(noise_rng);
+          if (tracking::is_angle(comp)) value = tracking::wrap_angle(value);
+          if (comp == Component::kElevation) value = std::clamp(value, -std::numbers::pi / 2, std::numbers::pi / 2);
+          z.set(comp, value, var[static_cast<std::size_t>(c)]);
+        }
+        msg.add(z);
+        n.tracker->add(z);
+        anyone_sees = true;
+      }
+      // 2. Network: publish own, take in the neighbours'.
+      net.publish(n.id, msg);
+      for (const network::RadarMessage& m : net.receive(n.id)) {
+        n.tracker->add(m.measurements());
+        if (m.origin_id >= 0 && m.origin_id < n_nodes &&
+            m.measurement_time_s > n.known_time_s[static_cast<std::size_t>(m.origin_id)]) {
+          n.known_pose[static_cast<std::size_t>(m.origin_id)] = m.origin_pose;
+          n.known_time_s[static_cast<std::size_t>(m.origin_id)] = m.measurement_time_s;
+        }
+      }
+      // 3. Track.
+      const tracking::TrackEstimate& est = n.tracker->step(t);
+      const bool has_track = est.status == TrackStatus::kTentative || est.status == TrackStatus::kConfirmed;
+      if (record_trace) {
+        trace.alive[ni] = true;
+        trace.line_of_sight[ni] = seen;
+        trace.track_status[ni] = static_cast<int>(est.status);
+        if (has_track) {
+          trace.estimate_position_m[ni] = est.x.head<3>();
+          trace.estimate_velocity_mps[ni] = est.x.tail<3>();
+        }
+      }
+      if (scored) {
+        ++node_slots;
+        if (has_track) {
+          const tracking::StateVector e = est.x - x_true;
+          sum_e2_p += e.head<3>().squaredNorm();
+          sum_e2_v += e.tail<3>().squaredNorm();
+          Eigen::LDLT<tracking::StateMatrix> ldlt(est.P);
+          if (ldlt.info() == Eigen::Success) sum_nees += e.dot(ldlt.solve(e));
+          ++samples;
+          gap_s[ni] = 0.0;
+        } else {
+          lost_s[ni] += dt;
+          gap_s[ni] += dt;
+          longest_gap = std::max(longest_gap, gap_s[ni]);
+        }
+      }
+    }
+    if (scored) {
+      ++scored_slots;
+      if (!anyone_sees) ++nlos_slots;
+    }
+    if (record_trace) result.trace.push_back(std::move(trace));
+
+    // 4. Plan and move (UAVs only), all from the state of this slot.
+    if (config.network != NetworkKind::kDynamic) continue;
+    for (Node& n : nodes) {
+      const std::size_t ni = static_cast<std::size_t>(n.id);
+      next_pos[ni] = n.position_m;
+      next_vel[ni] = Eigen::Vector3d::Zero();
+      if (!n.alive(t)) continue;  // a failed UAV stays where it failed (landed)
+      planning::PlanningProblem problem;
+      problem.self.state = {n.position_m, n.velocity_mps};
+      problem.self.components = n.mask;
+      others.clear();
+      for (int j = 0; j < n_nodes; ++j) {
+        const double age = t - n.known_time_s[static_cast<std::size_t>(j)];
+        // Neighbours heard from in the last few slots; others are beyond radio range (no separation risk).
+        if (j == n.id || !(age <= 3.0 * dt)) continue;
+        planning::PlannedRadar r;
+        r.geometry.state = n.known_pose[static_cast<std::size_t>(j)];
+        r.geometry.components = nodes[static_cast<std::size_t>(j)].mask;
+        r.position_uncertainty_m = s.uavs.max_speed_mps * (age + dt);
+        others.push_back(r);
+      }
+      problem.others = others;
+      const tracking::TrackEstimate& est = n.tracker->estimate();
+      if (est.status == TrackStatus::kTentative || est.status == TrackStatus::kConfirmed) {
+        const tracking::MotionModel& motion = n.tracker->filter().motion_model();
+        const double ahead = t + dt - est.time_s;
+        const tracking::StateMatrix F = motion.transition(ahead);
+        problem.target.state = F * est.x;
+        problem.target.covariance = F * est.P * F.transpose() + motion.process_noise(ahead);
+      } else {
+        problem.target.state = tracking::StateVector::Constant(kNaN);  // unknown: least feasible motion
+      }
+      problem.target.rcs_m2 = rcs;
+      const planning::PlanResult plan = planner.plan(problem);
+      next_pos[ni] = plan.position_m;
+      next_vel[ni] = plan.velocity_mps;
+    }
+    for (Node& n : nodes) {
+      n.position_m = next_pos[static_cast<std::size_t>(n.id)];
+      n.velocity_mps = next_vel[static_cast<std::size_t>(n.id)];
+    }
+  }
+
+  result.samples = samples;
+  result.rmse_position_m = samples > 0 ? std::sqrt(sum_e2_p / samples) : kNaN;
+  result.rmse_velocity_mps = samples > 0 ? std::sqrt(sum_e2_v / samples) : kNaN;
+  result.mean_nees = samples > 0 ? sum_nees / samples : kNaN;
+  result.coverage = node_slots > 0 ? static_cast<double>(samples) / node_slots : 0.0;
+  result.nlos_fraction = scored_slots > 0 ? static_cast<double>(nlos_slots) / scored_slots : 0.0;
+  double lost_sum = 0.0;
+  for (double l : lost_s) lost_sum += l;
+  result.track_lost_s = lost_sum / n_nodes;
+  result.longest_gap_s = longest_gap;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  result.wall_time_per_slot_s = wall / slots;
+  return result;
+}
+
+}  // namespace drn::sim

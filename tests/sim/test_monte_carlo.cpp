@@ -1,0 +1,95 @@
+// Monte Carlo runner: determinism across thread counts, and a small Table-1 study showing the
+// article's orderings with a paired statistical margin.
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "drn/sim/monte_carlo.hpp"
+
+namespace drn::sim {
+namespace {
+
+Scenario short_scenario(int slots) {
+  Scenario s;
+  s.time.slots = slots;
+  s.time.warmup_s = 10.0;
+  return s;
+}
+
+nlohmann::json without_timing(const NetworkSummary& s) {
+  nlohmann::json j = to_json(s);
+  j.erase("timing");
+  return j;
+}
+
+TEST(MonteCarlo, SameResultsWithOneAndTwoThreads) {
+  const Scenario s = short_scenario(40);
+  const std::vector<NetworkUnderTest> nets{{NetworkKind::kDynamic, Sensing::kRanging},
+                                           {NetworkKind::kFixed, Sensing::kBearing}};
+  MonteCarloOptions o;
+  o.runs = 3;
+  o.seed = 42;
+  o.threads = 1;
+  const MonteCarloResult a = run_monte_carlo(s, nets, o);
+  o.threads = 2;
+  const MonteCarloResult b = run_monte_carlo(s, nets, o);
+  ASSERT_EQ(a.summaries.size(), b.summaries.size());
+  for (std::size_t i = 0; i < a.summaries.size(); ++i) {
+    EXPECT_EQ(without_timing(a.summaries[i]), without_timing(b.summaries[i]));
+    for (int r = 0; r < o.runs; ++r) {
+      // Bit-identical per run (not just close): the same seed gives the same arithmetic.
+      EXPECT_EQ(a.runs[i][r].rmse_position_m, b.runs[i][r].rmse_position_m);
+      EXPECT_EQ(a.runs[i][r].samples, b.runs[i][r].samples);
+    }
+  }
+  // A different master seed gives different runs (the seed is really used).
+  o.seed = 43;
+  const MonteCarloResult c = run_monte_carlo(s, nets, o);
+  EXPECT_NE(a.runs[0][0].rmse_position_m, c.runs[0][0].rmse_position_m);
+}
+
+// One-sided paired t-test: mean(worse - better) > t * sd / sqrt(n), t = t_{0.99, n-1}.
+// n = 6 runs -> t_{0.99, 5} = 3.365.
+void expect_paired_better(const std::vector<RunResult>& better, const std::vector<RunResult>& worse, const char* what) {
+  ASSERT_EQ(better.size(), worse.size());
+  std::vector<double> d;
+  for (std::size_t r = 0; r < better.size(); ++r) {
+    ASSERT_TRUE(std::isfinite(better[r].rmse_position_m)) << what << " run " << r;
+    ASSERT_TRUE(std::isfinite(worse[r].rmse_position_m)) << what << " run " << r;
+    d.push_back(worse[r].rmse_position_m - better[r].rmse_position_m);
+  }
+  double m = 0.0;
+  for (double x : d) m += x;
+  m /= static_cast<double>(d.size());
+  double v = 0.0;
+  for (double x : d) v += (x - m) * (x - m);
+  const double sd = std::sqrt(v / static_cast<double>(d.size() - 1));
+  ASSERT_EQ(d.size(), 6u);  // the t quantile below is for 5 degrees of freedom
+  const double margin = 3.365 * sd / std::sqrt(static_cast<double>(d.size()));
+  EXPECT_GT(m, margin) << what << ": mean paired difference " << m << " m, 99 % one-sided margin " << margin << " m";
+}
+
+TEST(MonteCarlo, SmallTable1DynamicBeatsFixedAndDopplerHelps) {
+  const Scenario s = short_scenario(100);
+  const std::vector<NetworkUnderTest> nets{{NetworkKind::kFixed, Sensing::kRanging},
+                                           {NetworkKind::kDynamic, Sensing::kRanging},
+                                           {NetworkKind::kFixed, Sensing::kBearing},
+                                           {NetworkKind::kDynamic, Sensing::kBearing},
+                                           {NetworkKind::kDynamic, Sensing::kRangingDoppler}};
+  MonteCarloOptions o;
+  o.runs = 6;
+  o.seed = 2024;
+  const MonteCarloResult r = run_monte_carlo(s, nets, o);
+  for (const NetworkSummary& x : r.summaries)
+    std::printf("%s/%s: RMSE %.2f +- %.2f m, %.3f m/s, coverage %.2f, NEES %.1f\n", to_string(x.config.network),
+                to_string(x.config.sensing), x.rmse_position_m, x.rmse_position_sem_m, x.rmse_velocity_mps, x.coverage,
+                x.mean_nees);
+  expect_paired_better(r.runs[1], r.runs[0], "ranging: dynamic vs fixed");
+  expect_paired_better(r.runs[3], r.runs[2], "bearing: dynamic vs fixed");
+  expect_paired_better(r.runs[4], r.runs[1], "dynamic: ranging+Doppler vs ranging");
+}
+
+}  // namespace
+}  // namespace drn::sim

@@ -1,0 +1,86 @@
+// Scenario files: scenarios/default.json holds exactly the built-in defaults (the one place where every
+// parameter is set), and bad files are refused with errors that name the key and the value.
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "drn/data/errors.hpp"
+#include "drn/sim/scenario.hpp"
+
+namespace drn::sim {
+namespace {
+
+const std::string kDefault = std::string(DRN_SOURCE_DIR) + "/scenarios/default.json";
+
+TEST(Scenario, DefaultFileEqualsBuiltInDefaults) {
+  const Scenario from_file = load_scenario(kDefault);
+  EXPECT_EQ(to_json(from_file), to_json(Scenario{}));
+  // And the file spells every key out (nothing left implicit).
+  std::ifstream in(kDefault);
+  const nlohmann::json raw = nlohmann::json::parse(in);
+  EXPECT_EQ(raw, to_json(Scenario{}));
+}
+
+TEST(Scenario, ArticleParametersAreTheDefaults) {
+  const Scenario s;
+  EXPECT_EQ(s.uavs.count, 6);
+  EXPECT_EQ(s.fixed_radars.size(), 6u);
+  EXPECT_DOUBLE_EQ(s.uavs.start_radius_m, 30.0);
+  EXPECT_DOUBLE_EQ(s.uavs.start_centre_m.z(), 50.0);
+  EXPECT_DOUBLE_EQ(s.target.speed_mps, 1.5);
+  EXPECT_DOUBLE_EQ(s.target.rcs_m2, 0.1);
+  EXPECT_DOUBLE_EQ(s.noise.range_sigma_ref_m, 0.001);
+  EXPECT_DOUBLE_EQ(s.noise.bearing_sigma_deg, 10.0);
+  EXPECT_DOUBLE_EQ(s.network.radio_range_m, 100.0);
+  EXPECT_EQ(s.network.hop_limit, 1);
+  EXPECT_DOUBLE_EQ(s.uavs.safety_distance_m, 50.0);
+  EXPECT_EQ(s.single_radar.sensing, Sensing::kFull);
+}
+
+std::string error_of(const nlohmann::json& j) {
+  try {
+    scenario_from_json(j, "test.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Scenario, BadInputNamesKeyAndValue) {
+  nlohmann::json j = to_json(Scenario{});
+  j["uavs"]["cuont"] = 3;
+  EXPECT_NE(error_of(j).find("uavs.cuont"), std::string::npos) << error_of(j);
+
+  j = to_json(Scenario{});
+  j["target"]["rcs_m2"] = -1.0;
+  const std::string e = error_of(j);
+  EXPECT_NE(e.find("target.rcs_m2"), std::string::npos) << e;
+  EXPECT_NE(e.find("-1"), std::string::npos) << e;
+
+  j = to_json(Scenario{});
+  j["sensing"] = "sonar";
+  EXPECT_NE(error_of(j).find("sonar"), std::string::npos);
+
+  j = to_json(Scenario{});
+  j["buildings"][0]["min_m"] = {1, 2};
+  EXPECT_NE(error_of(j).find("buildings[0].min_m"), std::string::npos) << error_of(j);
+
+  j = to_json(Scenario{});
+  j["network"]["packet_loss_probability"] = 1.5;
+  EXPECT_NE(error_of(j).find("network.packet_loss_probability"), std::string::npos);
+
+  EXPECT_THROW(load_scenario("does/not/exist.json"), InputError);
+}
+
+TEST(Scenario, MissingKeysKeepDefaults) {
+  const Scenario s = scenario_from_json(nlohmann::json{{"sensing", "bearing"}, {"uavs", {{"count", 3}}}}, "x");
+  EXPECT_EQ(s.sensing, Sensing::kBearing);
+  EXPECT_EQ(s.uavs.count, 3);
+  EXPECT_DOUBLE_EQ(s.uavs.start_radius_m, 30.0);
+  EXPECT_EQ(s.buildings.size(), default_city().size());
+}
+
+}  // namespace
+}  // namespace drn::sim
