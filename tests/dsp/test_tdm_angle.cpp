@@ -184,6 +184,42 @@ TEST(TdmMimo, VelocityAmbiguityResolvedByBeamCoherence) {
   EXPECT_EQ(correct, trials);
 }
 
+// Reliability of the beam criterion with noise (the figures quoted in tdm_mimo.hpp come from 3000
+// trials per SNR of this same model). Snapshots from the plain model: element phase
+// -pi (h u_h + v u_v) plus the slot motion phase 2 pi (2 v / lambda) m Tc, complex noise of the
+// given per-element SNR. Bounds: measured rates minus >= 4.5 binomial standard deviations for 600
+// trials (99.7 % -> sd 0.22 %; 95.9 % -> sd 0.8 %).
+TEST(TdmMimo, VelocityDisambiguationReliabilityVsSnr) {
+  const auto radar = drn::test::small_radar({1, 4, 2}, 64, 128);
+  const auto array = drn::make_virtual_array(radar);
+  drn::TdmCompensator tdm(radar, array);
+  const double vmax = tdm.max_velocity_mps(), lam = radar.wavelength_m(), tc = radar.chirp_period_s();
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> uv(-0.95, 0.95), uaz(-60, 60), uel(-15, 15), ph(0, 2.0 * kPi);
+  for (auto [snr_db, min_rate] : {std::pair{6.0, 0.92}, std::pair{10.0, 0.985}, std::pair{15.0, 0.995}}) {
+    std::normal_distribution<float> g(0.f, static_cast<float>(std::sqrt(0.5 * std::pow(10.0, -snr_db / 10.0))));
+    int ok = 0;
+    const int n = 600;
+    std::vector<cf32> x(array.size()), c(array.size());
+    for (int t = 0; t < n; ++t) {
+      const int k = t % 3 - 1;
+      const double vm = uv(rng) * vmax, vt = vm + k * 2.0 * vmax;
+      const double az = uaz(rng) * kDeg, el = uel(rng) * kDeg;
+      const double uh = std::sin(az) * std::cos(el), uvv = std::sin(el);
+      const double p0 = ph(rng);
+      for (std::size_t i = 0; i < array.size(); ++i) {
+        const auto& e = array.elements[i];
+        const double phase = p0 - kPi * (e.h * uh + e.v * uvv) + 2.0 * kPi * 2.0 * vt / lam * e.slot * tc;
+        x[i] = cf32(std::polar(1.0, phase)) + cf32(g(rng), g(rng));
+      }
+      ok += tdm.resolve(x, vm, c).alias == k;
+    }
+    const double rate = double(ok) / n;
+    RecordProperty("correct_rate_at_" + std::to_string(int(snr_db)) + "dB", std::to_string(rate));
+    EXPECT_GE(rate, min_rate) << "per-element SNR " << snr_db << " dB";
+  }
+}
+
 TEST(TdmMimo, OverlapCriterionAndAmbiguousArrays) {
   // TX0, TX2, TX0: slots 0 and 2 coincide; the overlap criterion applies.
   auto s = make_scene({1, 4, 1});
