@@ -4,8 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <thread>
+
+#include <unistd.h>
 
 #include "drn/data/errors.hpp"
 #include "drn/dsp/range_doppler_processor.hpp"
@@ -241,6 +244,25 @@ TEST(RangeDoppler, ConcurrentPlanningAndExecutionMatchSingleThread) {
   }
   for (auto& t : workers) t.join();
   for (int w = 0; w < 2; ++w) EXPECT_EQ(parallel[w].power, serial[w].power) << "frame " << w;
+}
+
+TEST(RangeDoppler, WisdomFileIsWrittenAndReused) {
+  const auto path = std::filesystem::temp_directory_path() / ("drn_test_wisdom_" + std::to_string(::getpid()) + ".txt");
+  std::filesystem::remove(path);
+  drn::RangeDopplerConfig cfg;
+  cfg.shape = drn::CubeShape{16, 2, 4, 32};
+  cfg.rigor = drn::FftPlanRigor::kMeasure;
+  cfg.wisdom_file = path.string();
+  drn::FrameCube frame(cfg.shape);
+  drn::test::fill_noise(frame, 5, 10.0);
+  drn::RangeDopplerPower a, b;
+  drn::make_range_doppler_processor(cfg)->run(frame, a);
+  ASSERT_TRUE(std::filesystem::exists(path));
+  EXPECT_GT(std::filesystem::file_size(path), 0u);
+  EXPECT_FALSE(std::filesystem::exists(path.string() + ".tmp"));
+  drn::make_range_doppler_processor(cfg)->run(frame, b);  // imports the file
+  EXPECT_EQ(a.power, b.power);
+  std::filesystem::remove(path);
 }
 
 TEST(RangeDoppler, BinConversions) {
