@@ -45,7 +45,7 @@ InputFile::~InputFile() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-void InputFile::read_at(std::uint64_t offset, void* dst, std::size_t bytes, const char* what) {
+void InputFile::read_at(std::uint64_t offset, void* dst, std::size_t bytes, const char* what, long long frame) {
   auto* p = static_cast<unsigned char*>(dst);
   std::size_t done = 0;
   if (offset <= size_bytes_ && bytes <= size_bytes_ - offset) {
@@ -57,7 +57,8 @@ void InputFile::read_at(std::uint64_t offset, void* dst, std::size_t bytes, cons
     }
   }
   if (done != bytes) {
-    throw InputError("capture '" + name_ + "' is truncated: reading " + what + " needs bytes " +
+    throw InputError("capture '" + name_ + "' is truncated: reading " + what +
+                     (frame >= 0 ? " " + std::to_string(frame) : std::string()) + " needs bytes " +
                      std::to_string(offset) + ".." + std::to_string(offset + bytes) + ", the file has " +
                      std::to_string(size_bytes_) + " bytes" +
                      (done != 0 || offset + bytes <= size_bytes_ ? " (it changed or could not be read)" : ""));

@@ -28,8 +28,9 @@ class InputFile {
 
   std::uint64_t size_bytes() const { return size_bytes_; }
   const std::string& name() const { return name_; }
-  /// Read exactly `bytes` at `offset`; throws InputError on a short read ("what" names `what`).
-  void read_at(std::uint64_t offset, void* dst, std::size_t bytes, const char* what);
+  /// Read exactly `bytes` at `offset`; throws InputError on a short read, naming `what` (and
+  /// `frame` when >= 0). Allocates nothing unless it throws.
+  void read_at(std::uint64_t offset, void* dst, std::size_t bytes, const char* what, long long frame = -1);
 
  private:
   int fd_ = -1;

@@ -201,8 +201,8 @@ class Dca1000BinReader final : public CaptureReader {
       throw std::out_of_range("frame " + std::to_string(index) + " of '" + file_.name() + "', which has " +
                               std::to_string(frames_) + " frames");
     }
-    std::string what = "frame " + std::to_string(index);
-    file_.read_at(static_cast<std::uint64_t>(index) * frame_bytes_, words_.data(), frame_bytes_, what.c_str());
+    file_.read_at(static_cast<std::uint64_t>(index) * frame_bytes_, words_.data(), frame_bytes_, "frame",
+                  static_cast<long long>(index));
     out.reshape(shape_);
     unpack_dca1000_frame(words_, format_, out);
   }

@@ -365,8 +365,8 @@ class NpyReader final : public CaptureReader {
 
  private:
   void load_raw(std::size_t index) {
-    const std::string what = "frame " + std::to_string(index);
-    file_.read_at(header_.data_offset + index * frame_bytes_, raw_.data(), raw_.size(), what.c_str());
+    file_.read_at(header_.data_offset + index * frame_bytes_, raw_.data(), raw_.size(), "frame",
+                  static_cast<long long>(index));
   }
 
   // An unsigned 16-bit word v stored as a float -> the signed int16 it encodes.
