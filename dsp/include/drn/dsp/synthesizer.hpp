@@ -25,6 +25,19 @@
 //   Real ADC (adcCfg output format 0): the real part of the complex model (signal and noise both
 //             halve, so the SNR per sample is unchanged); the imaginary part is written as 0.
 //
+//   Phase noise (option): the LO phase is a Wiener process whose two-sided PSD D / (2 pi f)^2 equals
+//             L(1 MHz) = phase_noise_dbc_per_hz, so D = 4 pi^2 (1 MHz)^2 L; an echo delayed by tau
+//             keeps the residual phi(t) - phi(t - tau), variance D tau (range correlation), the same
+//             on every channel (one LO).
+//   Range migration off: the beat frequency uses R and u at the frame start; the carrier phase
+//             always follows R(t).
+//   Swerling 1: each scatterer's complex gain is drawn CN(0, 1) once per frame.
+//
+// Numerics: per chirp and tone a start phasor and a step phasor in double, then float phasor
+// recurrences restarted from double every 64 samples: every sample is within 2e-6 of the
+// amplitude of the formula (measured 4.5e-7). AVX2 kernels are used when the CPU has them; they
+// give bit-identical cubes.
+//
 // Noise is generated from counter-seeded streams per (seed, frame key, chirp), so every frame and
 // every chirp is reproducible on its own, whatever the order or threading of the calls.
 #include <complex>
