@@ -128,10 +128,20 @@ struct RadarConfig {
 };
 
 /// Parse a TI mmWave CLI .cfg. Throws ConfigError naming file, line, value and what was expected.
+/// Reads channelCfg, adcCfg, adcbufCfg, profileCfg (several), chirpCfg (several), frameCfg and
+/// clutterRemoval (SDK 3.x argument lists; the SDK 1.x forms of adcbufCfg and clutterRemoval
+/// too), converting GHz, us, MHz/us, ksps, MHz and ms to SI. Other commands are listed in
+/// unused_commands; a near-miss of a used command name, dfeDataOutputMode other than 1,
+/// advFrameCfg/subFrameCfg and an enabled bpmCfg are errors. Sets bin_layout (real ADC: kReal;
+/// complex: kComplex2Lane, or kComplex4Lane when ChanInterleave is 0), hardware.adc_bits, and the
+/// default board's geometry (awr1843boost); validates everything (limits in radar_config.cpp).
 RadarConfig load_ti_cfg(const std::filesystem::path& path);
 RadarConfig parse_ti_cfg(const std::string& text, const std::string& source_name);
 
-/// Parse a JSON radar file (same fields plus hardware and optional explicit antenna positions).
+/// Parse a JSON radar file (same fields plus hardware and optional explicit antenna positions;
+/// schema at the top of radar_json.cpp and configs/awr1843_drone.json). Errors name the key path
+/// (e.g. "radar.json: key profile.slope_hz_per_s: expected a number, got \"abc\""); unknown and
+/// repeated keys are errors; validation is the .cfg reader's.
 RadarConfig load_radar_json(const std::filesystem::path& path);
 
 /// Parse JSON radar text (as load_radar_json; `source_name` names it in messages).
@@ -146,7 +156,9 @@ std::string to_radar_json(const RadarConfig& config);
 /// the masks fit it, else ula.
 RadarConfig load_radar(const std::filesystem::path& path, const std::optional<std::string>& board = {});
 
-/// Write a .cfg that load_ti_cfg reads back to the same capture-relevant fields.
+/// Write a .cfg that load_ti_cfg reads back to the same capture-relevant fields, bit for bit
+/// (numbers in TI's units, plain notation, the shortest text that reads back exactly). Hardware
+/// figures and antenna positions are not part of a .cfg (use to_radar_json for those).
 std::string to_ti_cfg(const RadarConfig& config);
 
 /// Figures derived from a configuration, as printed by `drn info`.
