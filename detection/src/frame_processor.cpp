@@ -51,8 +51,6 @@ FrameProcessor::FrameProcessor(const RadarConfig& radar, const ProcessingOptions
   doppler_interp_ = std::make_unique<PeakInterpolator>(doppler_window_, rd_->config().doppler_fft_size);
   range_var_ = std::make_unique<InterpolatorVariance>(range_window_, rd_->config().range_fft_size);
   doppler_var_ = std::make_unique<InterpolatorVariance>(doppler_window_, rd_->config().doppler_fft_size);
-  range_moments_ = window_moments(range_window_);
-  doppler_moments_ = window_moments(doppler_window_);
   // The azimuth taper as AngleFftEstimator applies it: window over the aperture, sampled at each
   // element's position.
   const auto aw = make_window(options.angle.window, array_.azimuth_aperture());
@@ -68,9 +66,6 @@ FrameProcessor::FrameProcessor(const RadarConfig& radar, const ProcessingOptions
   for (int h : array_.elevation_h) elev_row_mean_h_ += h;
   if (!array_.elevation_h.empty()) elev_row_mean_h_ /= array_.elevation_h.size();
 
-  const auto& p = radar.profile();
-  range_m_per_rad_ = kSpeedOfLight_mps * p.sample_rate_hz / (4.0 * std::numbers::pi * p.slope_hz_per_s);
-  velocity_mps_per_rad_ = radar.wavelength_m() / (4.0 * std::numbers::pi * radar.num_slots() * radar.chirp_period_s());
 }
 
 FrameProcessor::~FrameProcessor() = default;

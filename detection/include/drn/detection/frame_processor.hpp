@@ -94,10 +94,9 @@ class FrameProcessor {
   std::unique_ptr<PeakInterpolator> range_interp_, doppler_interp_;
   std::unique_ptr<InterpolatorVariance> range_var_, doppler_var_;
   std::vector<float> range_window_, doppler_window_;
-  WindowMoments range_moments_, doppler_moments_, azimuth_moments_;
+  WindowMoments azimuth_moments_;
   double main_row_mean_h_ = 0.0, elev_row_mean_h_ = 0.0;
   std::vector<cf32> snapshot_, compensated_;
-  double range_m_per_rad_ = 0.0, velocity_mps_per_rad_ = 0.0;
 };
 
 /// N FrameProcessors (one per worker thread) over batches of frames. Each frame is processed
