@@ -9,6 +9,13 @@
 //    removed (clutter removal), the Doppler window times (-1)^l is applied (the (-1)^l modulation
 //    shifts the FFT output by Nd/2, so the Doppler fft-shift costs nothing), one batched in-place FFT
 //    runs on the tile, and |X|^2 is accumulated into the power map while the tile is still in cache.
+// Measured (tests/dsp/dsp_timing.cpp, 128 loops x 12 virtual x 256 samples, -O3, shared 2-core box,
+// minimum of 300-500 reps): bare FFTW range + strided Doppler 1.24 ms; the same FFTs with both axes
+// contiguous 0.68 ms (the strided Doppler plan costs ~0.55 ms more than a contiguous one); this
+// class 1.42 ms without and 1.52 ms with clutter removal (1.14x / 1.23x of the bare baseline), of
+// which the fused Doppler stage (transpose + window + FFT + integration) is 0.85 ms. Clutter removal
+// fused into the transpose loop itself (sums accumulated while scattering) was 7x slower than this
+// separate mean pass; keep the two passes.
 #include "drn/dsp/range_doppler_processor.hpp"
 
 #include <fftw3.h>
