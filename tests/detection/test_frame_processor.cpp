@@ -282,3 +282,42 @@ TEST(RealCapture, StaticReflectorAndMovingObjectDetected) {
 
 }  // namespace
 }  // namespace drn
+
+namespace drn {
+namespace {
+
+// False alarms through the whole chain: noise-only synthesized frames of the default radar
+// (256 x 128 map, 12 virtual channels) through the FFTs, integration and CFAR. Unlike the iid
+// maps of test_cfar, neighbouring cells here are correlated by the Hann windows (the training
+// cells are not independent), so this measures how far the iid-cell threshold still holds.
+// 32 frames = 1.05e6 cells; at Pfa = 1e-4 about 105 alarms (Poisson sd ~10), band [Pfa/2, 2 Pfa].
+TEST(ChainFalseAlarms, NoiseOnlyFramesMatchPfaWithinFactorTwo) {
+  const RadarConfig radar = load_radar(std::string(DRN_SOURCE_DIR) + "/configs/awr1843_drone.cfg");
+  ChirpTrainSynthesizer synth(radar);
+  Scene empty;
+  empty.source = "noise only";
+  for (CfarKind kind : {CfarKind::kCellAveraging, CfarKind::kGreatestOf, CfarKind::kSmallestOf, CfarKind::kOrderStatistic}) {
+    ProcessingOptions opt;
+    opt.rigor = FftPlanRigor::kEstimate;
+    opt.cfar.kind = kind;
+    opt.cfar.pfa = 1e-4;
+    FrameProcessor proc(radar, opt);
+    FrameCube frame;
+    std::vector<Detection> dets;
+    std::size_t alarms = 0, cells = 0;
+    for (std::size_t f = 0; f < 32; ++f) {
+      synth.synthesize_frame(empty, f, 31, frame);
+      proc.process(frame, dets);
+      alarms += proc.cfar_hits().size();
+      cells += proc.power_map().power.size();
+    }
+    const double rate = static_cast<double>(alarms) / cells;
+    std::printf("chain CFAR %s: %zu false alarms in %zu cells, rate %.3g (requested 1e-4)\n", to_string(kind).c_str(),
+                alarms, cells, rate);
+    EXPECT_GE(rate, 0.5e-4) << to_string(kind);
+    EXPECT_LE(rate, 2e-4) << to_string(kind);
+  }
+}
+
+}  // namespace
+}  // namespace drn
