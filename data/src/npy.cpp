@@ -327,14 +327,19 @@ class NpyReader final : public CaptureReader {
       throw std::out_of_range("frame " + std::to_string(index) + " of '" + file_.name() + "', which has " +
                               std::to_string(frames_) + " frames");
     }
-    load_raw(index);
     out.reshape(shape_);
     const std::size_t n = shape_.size();
     cf32* o = out.data();
     const unsigned char* p = raw_.data();
+    if (header_.dtype == NpyDtype::kComplex64) {
+      // The file's bytes are the cube's bytes: read straight into it, no staging copy.
+      file_.read_at(header_.data_offset + index * frame_bytes_, o, n * sizeof(cf32), "frame",
+                    static_cast<long long>(index));
+    } else {
+      load_raw(index);
+    }
     switch (header_.dtype) {
       case NpyDtype::kComplex64:
-        std::memcpy(o, p, n * sizeof(cf32));
         if (reinterpret_unsigned_) {
           float* v = reinterpret_cast<float*>(o);
           for (std::size_t i = 0; i < 2 * n; ++i) v[i] = static_cast<float>(unsigned_word(v[i], index, i));
