@@ -3,6 +3,8 @@
 
 #include <fftw3.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -175,40 +177,51 @@ CaponEstimator::CaponEstimator(const VirtualArray& array, const CaponConfig& con
   y_.resize(n_);
 }
 
-void CaponEstimator::spectrum(std::span<const cf32> snapshots, std::size_t count, std::span<float> out) {
-  const std::size_t n = n_;
-  const std::size_t subarrays = channels_.size() - n + 1;
-  std::fill(r_.begin(), r_.end(), cd{});
+namespace {
+
+// R = (1/(K S)) sum_k sum_s y_ks y_ks^H over K snapshots and S subarrays of length n, then the
+// forward-backward average (R + J conj(R) J) / 2 if asked. r: n*n row-major, overwritten.
+void build_covariance(std::span<const cf32> snapshots, std::size_t count, std::size_t array_size,
+                      const std::vector<std::size_t>& channels, std::size_t n, bool forward_backward,
+                      std::complex<double>* r) {
+  const std::size_t subarrays = channels.size() - n + 1;
+  std::fill(r, r + n * n, cd{});
   for (std::size_t k = 0; k < count; ++k) {
-    const cf32* x = snapshots.data() + k * array_size_;
+    const cf32* x = snapshots.data() + k * array_size;
     for (std::size_t s = 0; s < subarrays; ++s) {
       for (std::size_t i = 0; i < n; ++i) {
-        const cd xi(x[channels_[s + i]]);
-        for (std::size_t j = 0; j <= i; ++j) r_[i * n + j] += xi * std::conj(cd(x[channels_[s + j]]));
+        const cd xi(x[channels[s + i]]);
+        for (std::size_t j = 0; j <= i; ++j) r[i * n + j] += xi * std::conj(cd(x[channels[s + j]]));
       }
     }
   }
-  // Hermitian completion, forward-backward averaging and normalisation.
   const double norm = 1.0 / static_cast<double>(std::max<std::size_t>(count, 1) * subarrays);
   for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = 0; j < i; ++j) r_[j * n + i] = std::conj(r_[i * n + j]);
+    for (std::size_t j = 0; j < i; ++j) r[j * n + i] = std::conj(r[i * n + j]);
   }
-  if (config_.forward_backward) {
-    // (J conj(R) J)_{ij} = conj(R_{n-1-i, n-1-j}); average in place over the upper+lower pair.
+  if (forward_backward) {
+    // (J conj(R) J)_{ij} = conj(R_{n-1-i, n-1-j}); average each pair once.
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t j = 0; j < n; ++j) {
         const std::size_t a = i * n + j, b = (n - 1 - i) * n + (n - 1 - j);
         if (a < b) {
-          const cd ra = r_[a], rb = r_[b];
-          r_[a] = 0.5 * (ra + std::conj(rb));
-          r_[b] = 0.5 * (rb + std::conj(ra));
+          const cd ra = r[a], rb = r[b];
+          r[a] = 0.5 * (ra + std::conj(rb));
+          r[b] = 0.5 * (rb + std::conj(ra));
         } else if (a == b) {
-          r_[a] = cd(std::real(r_[a]), 0.0);
+          r[a] = cd(std::real(r[a]), 0.0);
         }
       }
     }
   }
-  for (auto& v : r_) v *= norm;
+  for (std::size_t i = 0; i < n * n; ++i) r[i] *= norm;
+}
+
+}  // namespace
+
+void CaponEstimator::spectrum(std::span<const cf32> snapshots, std::size_t count, std::span<float> out) {
+  const std::size_t n = n_;
+  build_covariance(snapshots, count, array_size_, channels_, n, config_.forward_backward, r_.data());
   double trace = 0.0;
   for (std::size_t i = 0; i < n; ++i) trace += std::real(r_[i * n + i]);
   // Loading relative to the mean element power keeps R invertible with few snapshots; the tiny
@@ -268,6 +281,64 @@ std::size_t CaponEstimator::find_peaks(std::span<const float> s, std::span<doubl
   }
   for (std::size_t k = 0; k < found; ++k) u_out[k] = pu[k];
   return found;
+}
+
+using MusicMatrix = Eigen::Matrix<cd, Eigen::Dynamic, Eigen::Dynamic, 0, MusicEstimator::kMaxElements,
+                                  MusicEstimator::kMaxElements>;
+
+struct MusicEstimator::Eig {
+  MusicMatrix r;
+  Eigen::SelfAdjointEigenSolver<MusicMatrix> solver;
+  explicit Eig(std::size_t n) : r(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n)), solver(static_cast<Eigen::Index>(n)) {}
+};
+
+MusicEstimator::MusicEstimator(const VirtualArray& array, const MusicConfig& config)
+    : channels_(array.azimuth_channels), array_size_(array.size()), config_(config) {
+  if (channels_.empty() || array.azimuth_aperture() != channels_.size()) {
+    throw ConfigError("MUSIC estimator: the azimuth row has " + std::to_string(channels_.size()) +
+                      " elements over an aperture of " + std::to_string(array.azimuth_aperture()) +
+                      " half-wavelengths; expected a filled ULA");
+  }
+  n_ = config_.subarray_size == 0 ? channels_.size() : config_.subarray_size;
+  if (n_ < 2 || n_ > channels_.size() || n_ > kMaxElements) {
+    throw ConfigError("MUSIC covariance size " + std::to_string(n_) + " (subarray_size " +
+                      std::to_string(config_.subarray_size) + "), expected 2.." +
+                      std::to_string(std::min(channels_.size(), kMaxElements)));
+  }
+  if (config_.scan_points < 3) {
+    throw ConfigError("MUSIC scan_points = " + std::to_string(config_.scan_points) + ", expected >= 3");
+  }
+  scan_u_.resize(config_.scan_points);
+  for (std::size_t i = 0; i < scan_u_.size(); ++i) {
+    scan_u_[i] = -1.0 + 2.0 * static_cast<double>(i) / static_cast<double>(scan_u_.size() - 1);
+  }
+  eig_ = std::make_unique<Eig>(n_);
+}
+
+MusicEstimator::~MusicEstimator() = default;
+
+void MusicEstimator::spectrum(std::span<const cf32> snapshots, std::size_t count, std::size_t num_sources,
+                              std::span<float> out) {
+  const std::size_t n = n_;
+  std::array<cd, kMaxElements * kMaxElements> r{};
+  build_covariance(snapshots, count, array_size_, channels_, n, config_.forward_backward, r.data());
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j) eig_->r(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = r[i * n + j];
+  eig_->solver.compute(eig_->r, Eigen::ComputeEigenvectors);
+  const auto& v = eig_->solver.eigenvectors();  // columns, eigenvalues increasing
+  const std::size_t noise_dim = n - std::clamp<std::size_t>(num_sources, 1, n - 1);
+  for (std::size_t p = 0; p < scan_u_.size(); ++p) {
+    const double u = scan_u_[p];
+    double q = 0.0;
+    for (std::size_t c = 0; c < noise_dim; ++c) {
+      cd s{};
+      for (std::size_t i = 0; i < n; ++i) {
+        s += std::conj(v(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c))) * std::polar(1.0, -kPi * i * u);
+      }
+      q += std::norm(s);
+    }
+    out[p] = static_cast<float>(1.0 / std::max(q / static_cast<double>(n), 1e-30));
+  }
 }
 
 }  // namespace drn

@@ -131,6 +131,7 @@ TEST(NoAllocation, FrameProcessingAllocatesNothing) {
     drn::test::add_scatterer(frame, radar, 10.0, 20.0, 2.0, 0.3, 0.1);
     drn::RangeDopplerPower power;
     std::vector<cf32> snap(array.size()), comp(array.size());
+    drn::MusicEstimator music(array, drn::MusicConfig{ccfg.scan_points, true, 6});
     std::vector<float> cap(ccfg.scan_points);
     double peaks[4];
     proc->run(frame, power);  // first call sizes `power`
@@ -145,6 +146,7 @@ TEST(NoAllocation, FrameProcessingAllocatesNothing) {
         const auto a = angle.estimate(comp);
         capon.spectrum(comp, 1, cap);
         capon.find_peaks(cap, peaks);
+        music.spectrum(comp, 1, 2, cap);
         (void)h;
         (void)a;
       }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -441,6 +442,55 @@ TEST(Capon, ResolvesTwoSourcesBelowTheFftResolution) {
   ASSERT_GE(found, 2u);
   EXPECT_NEAR(std::min(u_found[0], u_found[1]), u1, 0.1 * bw);
   EXPECT_NEAR(std::max(u_found[0], u_found[1]), u2, 0.1 * bw);
+}
+
+// Plain MUSIC reference: eigenvectors of the (forward-backward) sample covariance with Eigen's
+// dynamic solver; q(u) = |E_n^H a(u)|^2 / n.
+std::vector<double> music_reference_q(const std::vector<std::vector<cf32>>& snaps, const std::vector<double>& u,
+                                      std::size_t sources) {
+  const int n = 8;
+  Eigen::MatrixXcd r = Eigen::MatrixXcd::Zero(n, n);
+  for (const auto& x : snaps) {
+    Eigen::VectorXcd v(n);
+    for (int i = 0; i < n; ++i) v[i] = cd(x[i]);
+    r += v * v.adjoint();
+  }
+  r /= static_cast<double>(snaps.size());
+  Eigen::MatrixXcd j = Eigen::MatrixXcd::Zero(n, n);
+  for (int i = 0; i < n; ++i) j(i, n - 1 - i) = 1.0;
+  r = 0.5 * (r + j * r.conjugate() * j);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> es(r);
+  const Eigen::MatrixXcd en = es.eigenvectors().leftCols(n - static_cast<int>(sources));
+  std::vector<double> q;
+  for (double uu : u) {
+    Eigen::VectorXcd a(n);
+    for (int i = 0; i < n; ++i) a[i] = std::polar(1.0, -kPi * i * uu);
+    q.push_back((en.adjoint() * a).squaredNorm() / n);
+  }
+  return q;
+}
+
+TEST(Music, MatchesPlainReferenceAndResolves) {
+  const auto radar = drn::test::small_radar({1, 4}, 8, 16);
+  const auto array = drn::make_virtual_array(radar);
+  const double bw = beamwidth_u(8);
+  drn::MusicConfig cfg;
+  cfg.scan_points = 801;
+  drn::MusicEstimator music(array, cfg);
+  drn::CaponEstimator peaks_helper(array, drn::CaponConfig{801});
+  std::vector<float> p(cfg.scan_points);
+  const double u1 = 0.1 - 0.3 * bw, u2 = 0.1 + 0.3 * bw;  // 0.6 beamwidth apart
+  const auto snaps = two_sources(positions(radar), u1, u2, 32, std::sqrt(1e-3), false, 9);
+  music.spectrum(flatten(snaps), snaps.size(), 2, p);
+  const std::vector<double> u(music.scan_u().begin(), music.scan_u().end());
+  const auto q = music_reference_q(snaps, u, 2);
+  // q in [0, 1]; the float snapshots are the same in both, the rest is double: 1e-9 absolute.
+  for (std::size_t i = 0; i < u.size(); ++i) EXPECT_NEAR(1.0 / p[i], q[i], 1e-9 + 1e-6 * q[i]) << "u=" << u[i];
+  double found[4];
+  ASSERT_GE(peaks_helper.find_peaks(p, found, 20.0), 2u);
+  EXPECT_NEAR(std::min(found[0], found[1]), u1, 0.1 * bw);
+  EXPECT_NEAR(std::max(found[0], found[1]), u2, 0.1 * bw);
+  EXPECT_THROW(drn::MusicEstimator(array, drn::MusicConfig{361, true, 9}), drn::ConfigError);
 }
 
 }  // namespace

@@ -110,4 +110,37 @@ class CaponEstimator {
   std::vector<std::complex<double>> r_, l_, y_;  // covariance, Cholesky factor, solve buffer
 };
 
+struct MusicConfig {
+  std::size_t scan_points = 361;     ///< u_h grid over [-1, 1]
+  bool forward_backward = true;      ///< as CaponConfig
+  std::size_t subarray_size = 0;     ///< spatial smoothing subarray length; 0 = whole ULA
+};
+
+/// MUSIC pseudo-spectrum over the azimuth ULA (filled, at most kMaxElements elements):
+///   P(u) = 1 / || E_n^H a(u) ||^2 / n,  a_h(u) = exp(-j pi h u),
+/// E_n the eigenvectors of R (built as in CaponEstimator) for its n - num_sources smallest
+/// eigenvalues. The caller gives num_sources (e.g. from the number of Capon peaks). Eigen
+/// decomposition with fixed-capacity Eigen matrices: no allocation after construction.
+class MusicEstimator {
+ public:
+  static constexpr std::size_t kMaxElements = 32;
+  MusicEstimator(const VirtualArray& array, const MusicConfig& config = {});
+  ~MusicEstimator();
+  MusicEstimator(const MusicEstimator&) = delete;
+  MusicEstimator& operator=(const MusicEstimator&) = delete;
+
+  std::span<const double> scan_u() const { return scan_u_; }
+  /// snapshots as CaponEstimator::spectrum; 1 <= num_sources < covariance size.
+  void spectrum(std::span<const cf32> snapshots, std::size_t count, std::size_t num_sources, std::span<float> out);
+
+ private:
+  struct Eig;
+  std::vector<std::size_t> channels_;
+  std::size_t array_size_ = 0;
+  std::size_t n_ = 0;
+  MusicConfig config_;
+  std::vector<double> scan_u_;
+  std::unique_ptr<Eig> eig_;
+};
+
 }  // namespace drn
