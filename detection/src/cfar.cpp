@@ -392,7 +392,8 @@ CfarDetector::CfarDetector(const CfarParams& params, std::size_t range_bins, std
     rank_.resize(cells);
     sorted_power_.resize(cells);
     bits_.resize((cells + 63) / 64);
-    word_count_.resize(bits_.size());
+    word_count_.resize(bits_.size() + 64);  // padded to whole blocks so scans stay in bounds
+    group_count_.resize((bits_.size() + 7) / 8 + 8);
     block_count_.resize((bits_.size() + 63) / 64);
   } else {
     h_outer_.resize(cells);
@@ -542,34 +543,51 @@ void CfarDetector::detect_os(const RangeDopplerPower& map, std::vector<CfarHit>&
   std::uint64_t* bits = bits_.data();
   std::uint16_t* wcount = word_count_.data();
   std::uint32_t* bcount = block_count_.data();
+  std::uint16_t* gcount = group_count_.data();
   auto insert = [&](std::uint32_t rank) {
     bits[rank >> 6] |= std::uint64_t{1} << (rank & 63);
     ++wcount[rank >> 6];
+    ++gcount[rank >> 9];
     ++bcount[rank >> 12];
   };
   auto erase = [&](std::uint32_t rank) {
     bits[rank >> 6] &= ~(std::uint64_t{1} << (rank & 63));
     --wcount[rank >> 6];
+    --gcount[rank >> 9];
     --bcount[rank >> 12];
   };
-  const std::size_t num_blocks = block_count_.size(), num_words = bits_.size();
-  auto kth = [&](int k) -> std::uint32_t {  // k-th smallest present rank, 1-based
+  const std::size_t num_blocks = block_count_.size();
+  // k-th smallest present rank (1-based): blocks of 4096 ranks, groups of 512, 64-bit words,
+  // bytes, bits - at most R D / 4096 + 8 + 8 + 8 + 8 steps.
+  auto kth = [&](int k) -> std::uint32_t {
     std::size_t b = 0;
     while (static_cast<int>(bcount[b]) < k) k -= bcount[b++];
-    std::size_t w = b * 64;
+    std::size_t g = b * 8;
+    while (static_cast<int>(gcount[g]) < k) k -= gcount[g++];
+    std::size_t w = g * 8;
     while (static_cast<int>(wcount[w]) < k) k -= wcount[w++];
     std::uint64_t word = bits[w];
+    int base = 0;
+    for (;;) {
+      const int c = std::popcount(word & 0xFFu);
+      if (c >= k) break;
+      k -= c;
+      word >>= 8;
+      base += 8;
+    }
     while (--k > 0) word &= word - 1;
-    return static_cast<std::uint32_t>(w * 64 + std::countr_zero(word));
+    return static_cast<std::uint32_t>(w * 64 + base + std::countr_zero(word));
   };
-  (void)num_words;
 
   const int gd = params_.guard_doppler, wd = params_.guard_doppler + params_.train_doppler;
-  auto col = [D](int c) { c %= D; return c < 0 ? c + D : c; };
+  // Columns stay within [-D, 2D) (the window is at most D wide): wrap by one add or subtract,
+  // no division in the inner loop.
+  auto col = [D](int c) { return c < 0 ? c + D : (c >= D ? c - D : c); };
   for (std::size_t r = 0; r < range_bins_; ++r) {
     const RowWindow& w = rows_[r];
     std::memset(bits, 0, bits_.size() * sizeof(std::uint64_t));
     std::memset(wcount, 0, word_count_.size() * sizeof(std::uint16_t));
+    std::memset(gcount, 0, group_count_.size() * sizeof(std::uint16_t));
     std::memset(bcount, 0, num_blocks * sizeof(std::uint32_t));
     auto rank_at = [&](int row, int c) { return rank_[static_cast<std::size_t>(row) * D + col(c)]; };
     for (int i = w.r_lo; i <= w.r_hi; ++i) {

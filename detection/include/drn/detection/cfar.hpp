@@ -32,9 +32,9 @@
 //    running sums over rows, all in double (so the sums equal a direct summation to ~1e-13 relative).
 //  - OS: no sorting per cell. The map is ranked once per frame by an O(R D) LSD radix sort of the
 //    float bit patterns (stable, so ties rank by position). Per row, the training window slides
-//    circularly along Doppler; each step inserts/removes O(2Gr+2Tr+1) ranks in a 3-level bit-set
-//    (64-bit words, per-word counts, per-4096 block counts): O(1) per update, and the k-th rank is
-//    found by scanning block counts, word counts and one word: O(R D / 4096 + 64 + 64) per cell.
+//    circularly along Doppler; each step inserts/removes O(2Gr+2Tr+1) ranks in a bit-set with
+//    counts per 64-bit word, per 512 and per 4096 ranks: O(1) per update, and the k-th rank is
+//    found by scanning block, group, word and byte counts: O(R D / 4096 + 32) per cell.
 //
 // No heap allocation in detect() after the first call (buffers sized at construction; `hits`
 // reserved to range_bins*doppler_bins on first use).
@@ -122,7 +122,7 @@ class CfarDetector {
   std::vector<std::uint32_t> keys_, keys_tmp_, order_, order_tmp_, rank_;
   std::vector<float> sorted_power_;
   std::vector<std::uint64_t> bits_;
-  std::vector<std::uint16_t> word_count_;
+  std::vector<std::uint16_t> word_count_, group_count_;
   std::vector<std::uint32_t> block_count_;
 };
 
