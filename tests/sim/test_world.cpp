@@ -26,7 +26,7 @@ TEST(WorldLineOfSight, HandCases) {
   EXPECT_FALSE(w.line_of_sight({-5, 5, 19}, {15, 5, 19}));
   // Diagonal from a UAV high above one side to a street point on the other side: the segment from
   // (-10, 5, 60) to (20, 5, 10) is at z = 60 - 50 (x + 10)/30 : at x = 0, z = 43.3 and at x = 10,
-  // z = 26.7, both above the 20 m roof: clear. Lower the UAV to 30 m: z(x=0) = 30 - 20/3*... blocked.
+  // z = 26.7, both above the 20 m roof: clear.
   EXPECT_TRUE(w.line_of_sight({-10, 5, 60}, {20, 5, 10}));
   // From (-10, 5, 30) to (20, 5, 10): z(x) = 30 - 20 (x + 10)/30; z(0) = 23.3, z(5) = 20 -> enters
   // the roof at x = 5 and stays inside until x = 10 (z = 16.7): blocked.

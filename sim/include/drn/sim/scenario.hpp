@@ -15,10 +15,10 @@
 //   slot 1 s, 200 slots, 10 s warm-up excluded from the RMSE, the city (3 x 3 blocks of 30 m, streets
 //   20 m, heights 18..36 m), target at 10 m altitude in the streets with a heading random walk of
 //   0.2 rad/sqrt(s), Doppler error 0.1 m/s, bearing = azimuth AND elevation (each 10 deg), maximum
-//   detection range 300 m, UAV speed <= 5 m/s, acceleration <= 2 m/s^2, altitude 20..120 m, separation
+//   detection range 300 m, UAV speed <= 5 m/s, acceleration <= 2 m/s^2, altitude 40..55 m, separation
 //   5 m, building clearance 3 m, fixed-radar placement (4 rooftop corners + 2 ground masts around the
 //   centre), the terrestrial radar at the south end of a street, fixed radars sharing over the same
-//   100 m single-hop radio, tracker NCV q = 0.3 m^2/s^3.
+//   100 m single-hop radio, tracker NCV q = 0.1 m^2/s^3.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -130,7 +130,7 @@ struct NetworkSettings {
 
 struct TrackerSettings {
   std::string filter = "ekf";          ///< "ekf" (article) or "ukf"
-  double motion_noise_m2_per_s3 = 0.3; ///< NCV acceleration PSD: (1.5 m/s)^2 (0.2 rad/sqrt s)^2 = 0.09 from the heading walk, x3 for the turns at walls
+  double motion_noise_m2_per_s3 = 0.1; ///< NCV acceleration PSD: (1.5 m/s)^2 (0.2 rad/sqrt s)^2 = 0.09 from the heading walk
 };
 
 struct PlannerSettings {
