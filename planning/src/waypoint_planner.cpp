@@ -220,8 +220,11 @@ ConstraintViolation WaypointPlanner::violation(const Context& ctx, const Eigen::
   ConstraintViolation out;
   double& v = out.hard_m;
   const Eigen::Vector3d delta = p - ctx.p0;
-  v += std::max(0.0, delta.norm() - ctx.speed_radius_m);
-  if (std::isfinite(ctx.accel_radius_m)) v += std::max(0.0, (p - ctx.accel_center_m).norm() - ctx.accel_radius_m);
+  out.kinematic_m += std::max(0.0, delta.norm() - ctx.speed_radius_m);
+  if (std::isfinite(ctx.accel_radius_m)) {
+    out.kinematic_m += std::max(0.0, (p - ctx.accel_center_m).norm() - ctx.accel_radius_m);
+  }
+  v += out.kinematic_m;
   v += std::max(0.0, c.min_altitude_m - p.z()) + std::max(0.0, p.z() - c.max_altitude_m);
   for (int j = 0; j < ctx.separation_count; ++j) {
     const PlannedRadar& o = ctx.problem->others[static_cast<std::size_t>(j)];
@@ -244,7 +247,12 @@ ConstraintViolation WaypointPlanner::violation(const Context& ctx, const Eigen::
     if (vel.squaredNorm() > 0.0) {
       b += std::max(0.0, c.min_altitude_m - stop.z()) + std::max(0.0, stop.z() - c.max_altitude_m);
       if (environment_ != nullptr && !environment_->segment_is_free(p, stop)) b += kBlockedBrakingViolation_m;
-      if (ctx.target_valid) b += std::max(0.0, c.target_safety_distance_m - distance_to_segment(ctx.target_m, p, stop));
+      if (ctx.target_valid) {
+        // The target keeps moving while the UAV brakes (|v| / a) and until the next plan (dt).
+        const double target_speed = ctx.problem->target.state.tail<3>().norm();
+        const double need = c.target_safety_distance_m + target_speed * (vel.norm() / a + c.slot_s);
+        b += std::max(0.0, need - distance_to_segment(ctx.target_m, p, stop));
+      }
     }
     for (int j = 0; j < ctx.separation_count; ++j) {
       const PlannedRadar& o = ctx.problem->others[static_cast<std::size_t>(j)];
@@ -252,13 +260,13 @@ ConstraintViolation WaypointPlanner::violation(const Context& ctx, const Eigen::
       if (!os.position_m.allFinite() || !os.velocity_mps.allFinite()) continue;
       const double need = c.min_separation_m + std::max(0.0, o.position_uncertainty_m);
       const double dist = segment_distance(p, stop, os.position_m, braking_end(os.position_m, os.velocity_mps, a));
-      b += std::max(0.0, need - dist);
+      out.braking_separation_m += std::max(0.0, need - dist);
     }
   }
   return out;
 }
 
-Eigen::Vector3d WaypointPlanner::repair(const Context& ctx, const Eigen::Vector3d& q) const {
+Eigen::Vector3d WaypointPlanner::repair(const Context& ctx, const Eigen::Vector3d& q, bool push_out) const {
   const PlannerConfig& c = config_;
   Eigen::Vector3d p = q;
   const double r1 = std::max(0.0, ctx.speed_radius_m - margin_for(ctx.speed_radius_m));
@@ -266,11 +274,11 @@ Eigen::Vector3d WaypointPlanner::repair(const Context& ctx, const Eigen::Vector3
   const double r2 = accel_limited ? std::max(0.0, ctx.accel_radius_m - margin_for(ctx.accel_radius_m)) : kInf;
   for (int pass = 0; pass < 2; ++pass) {
     p.z() = std::clamp(p.z(), c.min_altitude_m, c.max_altitude_m);
-    if (ctx.target_valid) {
+    if (ctx.target_valid && push_out) {
       const double r = c.target_safety_distance_m;
       push_out_horizontally(p, ctx.target_m, r + margin_for(r), ctx.p0);
     }
-    for (int j = 0; j < ctx.separation_count; ++j) {
+    for (int j = 0; push_out && j < ctx.separation_count; ++j) {
       const PlannedRadar& o = ctx.problem->others[static_cast<std::size_t>(j)];
       if (!o.geometry.state.position_m.allFinite()) continue;
       const double r = c.min_separation_m + std::max(0.0, o.position_uncertainty_m);
@@ -330,6 +338,7 @@ namespace {
 struct TierBest {
   bool have = false;
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  double score = 0.0;
   double value = 0.0;
   double disp = kInf;
   double min_value = kInf;
@@ -347,37 +356,44 @@ PlanResult WaypointPlanner::plan(const PlanningProblem& problem) const {
   PlanResult result;
   result.hold_criterion_value = evaluate(ctx, ctx.p0);
 
-  // Feasibility tiers: 0 = every constraint; 1 = without the braking look-ahead; 2 = also without the
-  // separation guard (the others' uncertainty radii); a point with a hard violation is in no tier and
-  // only competes for the least total violation.
-  constexpr int kTiers = 3;
+  // Feasibility tiers (see the header): 0 = every constraint; 1 = without the braking-path separation
+  // from other UAVs; 2 = also without the separation guard r_j; 3 = hard constraints only, where the
+  // point of least look-ahead and guard violation is taken (getting out of trouble before seeking
+  // information). A point with a hard violation is in no tier and only competes for the least
+  // violation, kinematic violation first (the vehicle cannot break its own limits).
+  constexpr int kTiers = 4;
   auto tier_of = [](const ConstraintViolation& v) {
     if (v.hard_m != 0.0) return kTiers;
+    if (v.braking_m != 0.0) return 3;
     if (v.guard_m != 0.0) return 2;
-    return v.braking_m != 0.0 ? 1 : 0;
+    return v.braking_separation_m != 0.0 ? 1 : 0;
   };
   TierBest tiers[kTiers];
   Eigen::Vector3d least_p = ctx.p0;
-  double least_viol = kInf, least_disp = kInf;
+  double least_kin = kInf, least_viol = kInf, least_soft = kInf, least_disp = kInf;
   int evaluations = 0;
 
-  auto offer = [&](TierBest& t, const Eigen::Vector3d& p, double value, double disp) {
+  // `score` ranks (the criterion in tiers 0-2, minus the soft violation in tier 3); `value` is the
+  // criterion reported.
+  auto offer = [&](TierBest& t, const Eigen::Vector3d& p, double score, double value, double disp) {
     t.min_value = std::min(t.min_value, value);
     t.max_value = std::max(t.max_value, value);
     bool take = !t.have;
     if (!take) {
-      if (value > t.value + tol(t.value)) take = true;
-      else if (value >= t.value - tol(t.value) && disp < t.disp - kDisplacementTie_m) take = true;
+      if (score > t.score + tol(t.score)) take = true;
+      else if (score >= t.score - tol(t.score) && disp < t.disp - kDisplacementTie_m) take = true;
     }
     if (take) {
       t.have = true;
       t.p = p;
+      t.score = score;
       t.value = value;
       t.disp = disp;
     }
   };
+  bool push_out = true;
   auto consider = [&](const Eigen::Vector3d& q, bool repair_first = true) {
-    const Eigen::Vector3d p = repair_first ? repair(ctx, q) : q;
+    const Eigen::Vector3d p = repair_first ? repair(ctx, q, push_out) : q;
     ++evaluations;
     const ConstraintViolation viol = violation(ctx, p);
     const double disp = (p - ctx.p0).norm();
@@ -385,12 +401,29 @@ PlanResult WaypointPlanner::plan(const PlanningProblem& problem) const {
     if (tier < kTiers) {
       // Without a valid target every feasible point is worth the same: only the displacement decides.
       const double value = ctx.target_valid ? evaluate(ctx, p) : result.hold_criterion_value;
-      for (int t = tier; t < kTiers; ++t) offer(tiers[t], p, value, disp);
+      if (tier == 3) {
+        offer(tiers[3], p, -(viol.braking_m + viol.guard_m + viol.braking_separation_m), value, disp);
+      } else {
+        for (int t = tier; t < 3; ++t) offer(tiers[t], p, value, value, disp);
+      }
     } else {
-      const double total = viol.hard_m + viol.guard_m + viol.braking_m;
-      if (total < least_viol - 1e-12 || (total <= least_viol + 1e-12 && disp < least_disp - kDisplacementTie_m)) {
+      // Lexicographic: kinematic violation, hard violation, look-ahead and guard violation, displacement.
+      const double soft = viol.guard_m + viol.braking_m + viol.braking_separation_m;
+      constexpr double e = 1e-12;
+      bool take = false;
+      if (viol.kinematic_m < least_kin - e) take = true;
+      else if (viol.kinematic_m <= least_kin + e) {
+        if (viol.hard_m < least_viol - e) take = true;
+        else if (viol.hard_m <= least_viol + e) {
+          if (soft < least_soft - e) take = true;
+          else if (soft <= least_soft + e && disp < least_disp - kDisplacementTie_m) take = true;
+        }
+      }
+      if (take) {
         least_p = p;
-        least_viol = total;
+        least_kin = viol.kinematic_m;
+        least_viol = viol.hard_m;
+        least_soft = soft;
         least_disp = disp;
       }
     }
@@ -411,11 +444,22 @@ PlanResult WaypointPlanner::plan(const PlanningProblem& problem) const {
   consider(brake);
   consider(ctx.accel_center_m);
   consider(ctx.sample_center_m);
-  for (const Eigen::Vector3d& dir : sphere_) {
-    for (double f : c.step_fractions) consider(ctx.sample_center_m + dir * (ctx.sample_radius_m * f));
-  }
-  for (const Eigen::Vector3d& dir : ring_) {
-    for (double f : c.step_fractions) consider(ctx.sample_center_m + dir * (ctx.sample_radius_m * f));
+  auto sample_pattern = [&]() {
+    for (const Eigen::Vector3d& dir : sphere_) {
+      for (double f : c.step_fractions) consider(ctx.sample_center_m + dir * (ctx.sample_radius_m * f));
+    }
+    for (const Eigen::Vector3d& dir : ring_) {
+      for (double f : c.step_fractions) consider(ctx.sample_center_m + dir * (ctx.sample_radius_m * f));
+    }
+  };
+  sample_pattern();
+  bool any_tier = false;
+  for (const TierBest& t : tiers) any_tier = any_tier || t.have;
+  if (!any_tier) {
+    // In trouble: pushing out of the safety and separation spheres may push every candidate into an
+    // obstacle. Try the pattern again with only the altitude and reachable-set projection.
+    push_out = false;
+    sample_pattern();
   }
 
   int chosen = 0;
@@ -431,7 +475,9 @@ PlanResult WaypointPlanner::plan(const PlanningProblem& problem) const {
     TierBest& best = tiers[chosen];
     result.braking_margin_kept = chosen == 0;
     result.separation_guard_kept = chosen <= 1;
-    if (!ctx.target_valid || best.max_value - best.min_value <= tol(best.max_value)) {
+    if (chosen == 3) {
+      result.status = ctx.target_valid ? PlanStatus::kOptimised : PlanStatus::kInvalidTarget;
+    } else if (!ctx.target_valid || best.max_value - best.min_value <= tol(best.max_value)) {
       result.status = ctx.target_valid ? PlanStatus::kNoInformationGain : PlanStatus::kInvalidTarget;
     } else {
       // Pattern search within the tier: poll the six compass steps, move to the best strict
@@ -460,6 +506,7 @@ PlanResult WaypointPlanner::plan(const PlanningProblem& problem) const {
         if (improved) {
           best.p = next_p;
           best.value = next_value;
+          best.score = next_value;
         } else {
           step *= 0.5;
         }

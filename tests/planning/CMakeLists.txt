@@ -4,4 +4,5 @@ drn_add_test(test_planning
     test_noise_and_environment.cpp
     test_fisher_information.cpp
     test_optimal_geometry.cpp
+    test_planner_constraints.cpp
   LIBS drn::planning drn::data)

@@ -11,12 +11,12 @@
 //   safety      |l - p_target| >= d_safe (3-D, from the predicted target position),
 //   obstacles   the segment l_i -> l is free (environment callback),
 //   braking     (keep_braking_distance, a look-ahead) the straight braking path from l with the new
-//               velocity, |v|^2 / (2 a_max) long, is free, inside the altitude band, d_safe from the
-//               predicted target, and d_sep + r_j from the braking path of every other UAV (from its
-//               given position and velocity, same a_max). While this holds for all, braking at a_max is
-//               a feasible move for every UAV at once (each new braking path lies inside the last), so
-//               nothing that stands still, and no UAV that keeps to the same rule, can trap a UAV;
-//               the target's own motion is covered only as far as the prediction covers it.
+//               velocity, |v|^2 / (2 a_max) long, is free, inside the altitude band, d_safe +
+//               |v_target| (|v| / a_max + dt) from the predicted target (it moves while the UAV
+//               brakes), and d_sep + r_j from the braking path of every other UAV (from its given
+//               position and velocity, same a_max). While this holds for all, braking at a_max is a
+//               feasible move for every UAV at once (each new braking path lies inside the last), so
+//               nothing that stands still, and no UAV that keeps to the same rule, can trap a UAV.
 //
 // Solver (deterministic, no allocation per call):
 //   1. Candidates, in a fixed order: hold and brake unrepaired, then repaired: hold (l = l_i), brake
@@ -28,11 +28,14 @@
 //   2. Each candidate is repaired (altitude clipped; pushed horizontally out of the safety and
 //      separation spheres; projected exactly onto the reachable set; twice over) and then checked
 //      exactly, with no tolerance: repair places points 1e-9 m/m inside the constraints it enforces and
-//      puts candidates on the active constraints, where the optimum usually lies.
+//      puts candidates on the active constraints, where the optimum usually lies. If no candidate is
+//      feasible, the pattern is tried again without the pushes (they can push into obstacles).
 //   3. Feasibility tiers, the first non-empty one is used: 0 = every constraint; 1 = without the
-//      braking look-ahead (e.g. another UAV moved into the braking path; braking_margin_kept = false);
-//      2 = also without the separation guard r_j, i.e. d_sep from the others' given positions only
-//      (separation_guard_kept = false). The best candidate of that tier is refined.
+//      braking-path separation from other UAVs (braking_margin_kept = false); 2 = also without the
+//      separation guard r_j, i.e. d_sep from the others' given positions only (separation_guard_kept =
+//      false); 3 = the hard constraints only: there the point of least look-ahead and guard violation
+//      is taken, not the most informative one (out of trouble first), and not refined. The best
+//      candidate of tiers 0-2 is refined within its tier.
 //   4. Pattern search (compass steps +-x, +-y, +-z, each repaired and checked, staying in the tier)
 //      from the best candidate: move to the best strict improvement of the six, else halve the step,
 //      from refine_initial_step_fraction * (ball radius) down to refine_min_step_m, at most
@@ -43,9 +46,10 @@
 //   strict improvements (by more than the tolerance). So equal-information choices (a target nobody
 //   can see) resolve to the least motion: hold when hold is feasible.
 // Fallbacks (never NaN):
-//   - no candidate meets the hard constraints: the candidate of least total violation (hard + braking,
-//     metres; a blocked segment counts kBlockedSegmentViolation_m), ties by displacement, then order;
-//     status kInfeasible, PlanResult::constraint_violation_m > 0;
+//   - no candidate meets the hard constraints: the candidate of least kinematic violation (0 unless the
+//     UAV starts faster than v_max + a_max dt), then least hard violation (metres; a blocked segment
+//     counts kBlockedSegmentViolation_m), then least look-ahead and guard violation, then displacement,
+//     then order; status kInfeasible, PlanResult::constraint_violation_m (the hard violation) > 0;
 //   - every feasible candidate gives the same criterion (nobody sees the target, e.g. it is inside a
 //     building): the least motion, status kNoInformationGain, no refinement;
 //   - target prediction not finite: no information, no safety sphere; least feasible motion;
@@ -132,11 +136,13 @@ struct PlanResult {
 /// How far a waypoint is from satisfying the constraints (m; each term the distance by which a
 /// constraint is missed, summed). hard_m: kinematics, altitude, separation d_sep from the others'
 /// given positions, safety, obstacles; guard_m: the extra separation by the others' uncertainty radii
-/// r_j; braking_m: the braking look-ahead.
+/// r_j; braking_m and braking_separation_m: the braking look-ahead.
 struct ConstraintViolation {
   double hard_m = 0.0;
+  double kinematic_m = 0.0;            ///< the speed and acceleration part of hard_m
   double guard_m = 0.0;
-  double braking_m = 0.0;
+  double braking_m = 0.0;              ///< look-ahead: altitude, obstacles, target
+  double braking_separation_m = 0.0;   ///< look-ahead: other UAVs' braking paths
 };
 
 /// Violation charged to a candidate whose segment meets an obstacle (m). Large, so any move that
@@ -168,7 +174,7 @@ class WaypointPlanner {
   void make_context(const PlanningProblem& problem, Context& ctx) const;
   double evaluate(const Context& ctx, const Eigen::Vector3d& p) const;
   ConstraintViolation violation(const Context& ctx, const Eigen::Vector3d& p) const;
-  Eigen::Vector3d repair(const Context& ctx, const Eigen::Vector3d& p) const;
+  Eigen::Vector3d repair(const Context& ctx, const Eigen::Vector3d& p, bool push_out = true) const;
 
   PlannerConfig config_;
   const MeasurementNoiseModel* noise_;
