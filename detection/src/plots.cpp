@@ -72,7 +72,13 @@ void write_heatmap_png(const std::filesystem::path& path, std::span<const float>
   float vmax = -1e30f;
   for (float v : values_db) if (std::isfinite(v)) vmax = std::max(vmax, v);
   if (vmax < -1e29f) vmax = 0.0f;
-  const double vmin = vmax - axes.dynamic_range_db;
+  // The colour range starts at the noise floor (10th percentile) when that is within the dynamic
+  // range, so that noise is dark and every cell above it gets its own colour.
+  std::vector<float> sorted(values_db.begin(), values_db.end());
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 10), sorted.end());
+  const double floor_db = sorted[sorted.size() / 10];
+  double vmin = vmax - axes.dynamic_range_db;
+  if (std::isfinite(floor_db) && floor_db > vmin && floor_db < vmax - 10.0) vmin = floor_db;
   cv::Mat grey(static_cast<int>(rows), static_cast<int>(cols), CV_8UC1);
   for (std::size_t r = 0; r < rows; ++r) {
     // image row 0 is the top: data row rows-1

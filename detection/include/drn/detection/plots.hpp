@@ -15,7 +15,8 @@ struct HeatmapAxes {
   /// Physical extent of the image: column 0's left edge is x_min, the last column's right edge
   /// x_max; row 0 is drawn at the bottom (y_min), the last row at the top (y_max).
   double x_min = 0, x_max = 1, y_min = 0, y_max = 1;
-  double dynamic_range_db = 60.0;  ///< colours span [max - dynamic_range_db, max]
+  /// colours span [max(max - dynamic_range_db, 10th percentile), max]: noise floor dark
+  double dynamic_range_db = 60.0;
 };
 
 struct PlotMarker {
