@@ -5,4 +5,5 @@ drn_add_test(test_planning
     test_fisher_information.cpp
     test_optimal_geometry.cpp
     test_planner_constraints.cpp
+    test_planner_degenerate.cpp
   LIBS drn::planning drn::data)
