@@ -81,8 +81,11 @@ TEST(InProcessNetwork, OneSlotPerHopUpToTheHopLimit) {
     EXPECT_TRUE(arrivals[0].empty());  // never back to its origin
     EXPECT_EQ(arrivals[1], std::vector<int>{1});
     EXPECT_EQ(arrivals[2], std::vector<int>{2});
-    if (hop_limit == 3) EXPECT_EQ(arrivals[3], std::vector<int>{3});
-    else EXPECT_TRUE(arrivals[3].empty());
+    if (hop_limit == 3) {
+      EXPECT_EQ(arrivals[3], std::vector<int>{3});
+    } else {
+      EXPECT_TRUE(arrivals[3].empty());
+    }
   }
 }
 

@@ -101,8 +101,11 @@ TEST_P(FilterTest, OutOfOrderAndDegenerateAreRefusedWithStateUntouched) {
   const StateVector ahead = f->motion_model().transition(0.5) * x0;
   z.sensor.position_m = ahead.head<3>() - Eigen::Vector3d(0.0, 0.0, 30.0);
   const UpdateStatus s = f->update(z);
-  if (GetParam() == FilterKind::kEkf) EXPECT_EQ(s, UpdateStatus::kDegenerateGeometry);
-  else EXPECT_NE(s, UpdateStatus::kInvalidMeasurement);  // UKF: sigma points are off-axis, may apply
+  if (GetParam() == FilterKind::kEkf) {
+    EXPECT_EQ(s, UpdateStatus::kDegenerateGeometry);
+  } else {
+    EXPECT_NE(s, UpdateStatus::kInvalidMeasurement);  // UKF: sigma points are off-axis, may apply
+  }
   if (s != UpdateStatus::kApplied) {
     EXPECT_TRUE(same_bits(*f, x0, P0, 2.0));
   }

@@ -79,6 +79,23 @@ TEST(Initiation, TriangulationOfTwoRadars) {
   EXPECT_FALSE(triangulate(zs));
 }
 
+TEST(Initiation, AzimuthOnlyTriangulationTakesTheHeightFromThePrior) {
+  test::Gaussian g(46);
+  const StateVector x = target_at(-20.0, 35.0, 5.0);
+  // Angle noise 1e-6 rad (not kExact's 1e-12): the height prior's information (1/900 m^-2) must stay
+  // within the 1e-12 conditioning limit of the horizontal information (~1e9 m^-2 here).
+  const test::Sigmas fine{1e-9, 1e-6, 1e-9};
+  std::vector<RadarMeasurement> zs = {
+      test::measure(x, test::fixed_sensor(50, 0, 50), 0, 0.0, kAzimuthBit, fine, g),
+      test::measure(x, test::fixed_sensor(-40, -30, 60), 1, 0.0, kAzimuthBit, fine, g)};
+  const auto fix = triangulate_azimuths(zs, HeightPrior{20.0, 30.0});
+  ASSERT_TRUE(fix);
+  EXPECT_LT((fix->position_m.head<2>() - x.head<2>()).norm(), 1e-3);  // ~1e-6 rad * 80 m, times 10
+  EXPECT_NEAR(fix->position_m.z(), 20.0, 1e-9);  // azimuths say nothing about the height
+  EXPECT_NEAR(fix->covariance_m2(2, 2), 900.0, 1e-6);
+  EXPECT_FALSE(triangulate_azimuths(zs, HeightPrior{20.0, 0.0}));  // no prior: height unobservable
+}
+
 TEST(Initiation, FixCovarianceMatchesTheErrors) {
   // 400 noisy multilaterations (4 radars, sigma 1 m): sum of e^T C^-1 e ~ chi-square(3 * 400) when the
   // fix covariance C is right; the two-sided 99 % interval is the tolerance.

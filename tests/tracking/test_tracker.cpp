@@ -46,8 +46,12 @@ TEST(Tracker, InitiatesFromRangeAndBearingAndConfirms) {
   for (int k = 0; k < 40; ++k) {
     tr.add(test::measure(truth[k], four_radars()[0], 0, k * kDt, kRangeBit | kBearingBits, sig, g));
     const TrackEstimate& e = tr.step(k * kDt);
-    if (k == 0) EXPECT_EQ(e.status, TrackStatus::kTentative);
-    if (k >= 2) EXPECT_EQ(e.status, TrackStatus::kConfirmed) << k;  // confirm_hits = 3
+    if (k == 0) {
+      EXPECT_EQ(e.status, TrackStatus::kTentative);
+    }
+    if (k >= 2) {
+      EXPECT_EQ(e.status, TrackStatus::kConfirmed) << k;  // confirm_hits = 3
+    }
   }
   EXPECT_EQ(tr.counters().initiations, 1u);
   // Final error within the 99.9 % NEES gate of the filter's own covariance (independent draw).
@@ -73,6 +77,22 @@ TEST(Tracker, RangeOnlyNeedsThreeRadars) {
   EXPECT_EQ(two.counters().initiations, 0u);
   EXPECT_EQ(three.estimate().status, TrackStatus::kConfirmed);
   EXPECT_LT(test::nees(truth.back(), three.estimate().x, three.estimate().P), 22.46);
+}
+
+TEST(Tracker, AzimuthOnlyRadarsInitiateWithTheHeightPrior) {
+  const auto truth = truth_track(40, 0.05, 65);
+  test::Gaussian g(66);
+  const test::Sigmas sig{1.0, 0.02, 0.05};
+  Tracker tr(config_for(0.05));
+  const auto radars = four_radars();
+  for (int k = 0; k < 40; ++k) {
+    for (int s = 0; s < 3; ++s) tr.add(test::measure(truth[k], radars[s], s, k * kDt, kAzimuthBit, sig, g));
+    tr.step(k * kDt);
+  }
+  ASSERT_EQ(tr.estimate().status, TrackStatus::kConfirmed);
+  // Horizontal error inside the 99.9 % gate of the filter's horizontal position covariance (2 dof).
+  const Eigen::Vector2d e = tr.estimate().x.head<2>() - truth.back().head<2>();
+  EXPECT_LT(e.dot(tr.estimate().P.topLeftCorner<2, 2>().inverse() * e), 13.82);
 }
 
 TEST(Tracker, FalseAlarmsAreRejectedByTheGate) {
@@ -128,8 +148,12 @@ TEST(Tracker, LostAfterLongNlosGapThenReinitiated) {
     if (!nlos)
       for (int s = 0; s < 2; ++s) tr.add(test::measure(truth[k], radars[s], s, k * kDt, kRangeBit | kBearingBits, sig, g));
     const TrackEstimate& e = tr.step(k * kDt);
-    if (k == 19) EXPECT_EQ(e.status, TrackStatus::kConfirmed);
-    if (k == 35) EXPECT_EQ(e.status, TrackStatus::kConfirmed);  // 7.5 s into the gap: still coasting
+    if (k == 19) {
+      EXPECT_EQ(e.status, TrackStatus::kConfirmed);
+    }
+    if (k == 35) {
+      EXPECT_EQ(e.status, TrackStatus::kConfirmed);  // 7.5 s into the gap: still coasting
+    }
     if (k == 59) {
       EXPECT_EQ(e.status, TrackStatus::kLost);
       was_lost = true;

@@ -15,12 +15,19 @@ namespace {
 constexpr ComponentMask kPositionBits = kRangeBit | kAzimuthBit | kElevationBit;
 
 // Normal equations of the position-only problem at p: A = sum J^T W J, b = sum J^T W nu, chi2.
-bool normal_equations(std::span<const RadarMeasurement> zs, const Eigen::Vector3d& p, Eigen::Matrix3d& A,
-                      Eigen::Vector3d& b, double& chi2, int& rows) {
+bool normal_equations(std::span<const RadarMeasurement> zs, const Eigen::Vector3d& p, const HeightPrior& height,
+                      Eigen::Matrix3d& A, Eigen::Vector3d& b, double& chi2, int& rows) {
   A.setZero();
   b.setZero();
   chi2 = 0.0;
   rows = 0;
+  if (height.sigma_m > 0.0) {  // the prior as one more scalar measurement of p_up (not counted in rows)
+    const double w = 1.0 / (height.sigma_m * height.sigma_m);
+    const double nu = height.height_m - p.z();
+    A(2, 2) += w;
+    b(2) += w * nu;
+    chi2 += w * nu * nu;
+  }
   StateVector x = StateVector::Zero();
   x.head<3>() = p;
   for (const RadarMeasurement& z0 : zs) {
@@ -51,13 +58,15 @@ bool well_conditioned(const Eigen::Matrix3d& A) {
 }  // namespace
 
 std::optional<PositionFix> refine_position(std::span<const RadarMeasurement> zs, const Eigen::Vector3d& start,
-                                           int max_iterations) {
+                                           int max_iterations, HeightPrior height) {
+  const int prior_rows = height.sigma_m > 0.0 ? 1 : 0;
   Eigen::Vector3d p = start;
   Eigen::Matrix3d A;
   Eigen::Vector3d b;
   double chi2 = 0.0;
   int rows = 0;
-  if (!p.allFinite() || !normal_equations(zs, p, A, b, chi2, rows) || rows < 3 || !well_conditioned(A))
+  if (!p.allFinite() || !normal_equations(zs, p, height, A, b, chi2, rows) || rows + prior_rows < 3 ||
+      !well_conditioned(A))
     return std::nullopt;
   for (int it = 0; it < max_iterations; ++it) {
     const Eigen::Vector3d step = A.ldlt().solve(b);
@@ -72,7 +81,7 @@ std::optional<PositionFix> refine_position(std::span<const RadarMeasurement> zs,
     int rows_try = 0;
     for (int half = 0; half < 30; ++half, scale *= 0.5) {
       const Eigen::Vector3d p_try = p + scale * step;
-      if (normal_equations(zs, p_try, A_try, b_try, chi2_try, rows_try) && chi2_try <= chi2) {
+      if (normal_equations(zs, p_try, height, A_try, b_try, chi2_try, rows_try) && chi2_try <= chi2) {
         improved = true;
         p = p_try;
         break;
@@ -91,7 +100,7 @@ std::optional<PositionFix> refine_position(std::span<const RadarMeasurement> zs,
   fix.covariance_m2 = A.inverse();
   fix.covariance_m2 = 0.5 * (fix.covariance_m2 + fix.covariance_m2.transpose()).eval();
   fix.residual_chi2 = chi2;
-  fix.residual_dof = rows - 3;
+  fix.residual_dof = rows + prior_rows - 3;
   return fix;
 }
 
@@ -180,6 +189,28 @@ std::optional<PositionFix> triangulate(std::span<const RadarMeasurement> zs) {
   if (bearings.size() < 2 || !well_conditioned(A)) return std::nullopt;
   const Eigen::Vector3d p0 = A.ldlt().solve(b);
   return refine_position(bearings, p0);
+}
+
+std::optional<PositionFix> triangulate_azimuths(std::span<const RadarMeasurement> zs, HeightPrior height) {
+  if (!(height.sigma_m > 0.0) || !std::isfinite(height.height_m)) return std::nullopt;
+  std::vector<RadarMeasurement> azimuths;
+  Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d b = Eigen::Vector2d::Zero();
+  for (const RadarMeasurement& z : zs) {
+    if (!z.has(Component::kAzimuth) || check_measurement(z) != MeasurementFault::kNone) continue;
+    RadarMeasurement a = z;
+    a.components = kAzimuthBit;
+    azimuths.push_back(a);
+    // Normal of the vertical plane of this azimuth: n . (p - s) = 0 in the horizontal plane.
+    const Eigen::Vector2d n(-std::sin(z.value[1]), std::cos(z.value[1]));
+    A += n * n.transpose();
+    b += n * n.dot(z.sensor.position_m.head<2>());
+  }
+  if (azimuths.size() < 2) return std::nullopt;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(A, Eigen::EigenvaluesOnly);
+  if (!(es.eigenvalues()(0) > 1e-9 * es.eigenvalues()(1))) return std::nullopt;  // parallel azimuths
+  const Eigen::Vector2d xy = A.ldlt().solve(b);
+  return refine_position(azimuths, Eigen::Vector3d(xy.x(), xy.y(), height.height_m), 20, height);
 }
 
 }  // namespace drn::tracking

@@ -44,6 +44,8 @@ std::string TrackerConfig::check() const {
   else if (!(init_speed_sigma_mps > 0.0) || !std::isfinite(init_speed_sigma_mps))
     bad("init_speed_sigma_mps", init_speed_sigma_mps, "finite and > 0");
   else if (!std::isfinite(init_altitude_hint_m)) bad("init_altitude_hint_m", init_altitude_hint_m, "finite");
+  else if (!(init_altitude_sigma_m > 0.0) || !std::isfinite(init_altitude_sigma_m))
+    bad("init_altitude_sigma_m", init_altitude_sigma_m, "finite and > 0");
   else if (confirm_hits < 1) bad("confirm_hits", confirm_hits, ">= 1");
   else if (!(tentative_timeout_s > 0.0)) bad("tentative_timeout_s", tentative_timeout_s, "> 0");
   else if (!(lost_after_s > 0.0)) bad("lost_after_s", lost_after_s, "> 0");
@@ -426,7 +428,8 @@ void Tracker::try_initiate(double now_s) {
   }
   // (b) multilateration over >= 3 sensors' ranges, (c) triangulation over >= 2 sensors' bearings:
   // each sensor contributes one detection of its newest frame; combinations of the detections are tried.
-  auto multi_sensor = [&](ComponentMask need, std::size_t min_sensors, bool ranges) {
+  enum class Fix { kRanges, kBearings, kAzimuths };
+  auto multi_sensor = [&](ComponentMask need, std::size_t min_sensors, Fix kind) {
     std::vector<std::vector<const Entry*>> per_sensor;  // newest frame of each sensor
     std::vector<int> ids;
     for (std::size_t k = init_buffer_.size(); k-- > 0;) {
@@ -450,15 +453,19 @@ void Tracker::try_initiate(double now_s) {
         used[s] = per_sensor[s][idx[s]];
         zs[s] = used[s]->z;
       }
-      std::optional<PositionFix> fix = ranges ? multilaterate(zs, config_.init_altitude_hint_m) : triangulate(zs);
+      std::optional<PositionFix> fix;
+      if (kind == Fix::kRanges) fix = multilaterate(zs, config_.init_altitude_hint_m);
+      else if (kind == Fix::kBearings) fix = triangulate(zs);
+      else fix = triangulate_azimuths(zs, HeightPrior{config_.init_altitude_hint_m, config_.init_altitude_sigma_m});
       if (fix) consider(*fix, used);
       std::size_t s = 0;  // mixed-radix increment
       while (s < idx.size() && ++idx[s] == per_sensor[s].size()) idx[s++] = 0;
       if (s == idx.size()) break;
     }
   };
-  if (!best) multi_sensor(kRangeBit, 3, true);
-  if (!best) multi_sensor(kBearingBits, 2, false);
+  if (!best) multi_sensor(kRangeBit, 3, Fix::kRanges);
+  if (!best) multi_sensor(kBearingBits, 2, Fix::kBearings);
+  if (!best) multi_sensor(kAzimuthBit, 2, Fix::kAzimuths);
   if (!best) return;
 
   // Start the track at the fix time; the buffer's newer measurements are processed as this step's.

@@ -20,12 +20,18 @@ struct PositionFix {
   int residual_dof = 0;        ///< number of scalar measurements - 3
 };
 
+/// Optional Gaussian prior on the height (up coordinate), for sensing that cannot see it.
+struct HeightPrior {
+  double height_m = 0.0;
+  double sigma_m = 0.0;  ///< <= 0: no prior
+};
+
 /// Gauss-Newton refinement of a position from the range / azimuth / elevation components of zs
-/// (radial velocity ignored; all zs treated as simultaneous). Starts at `position_m`, at most
-/// max_iterations steps. Returns nullopt if the normal matrix is singular (too few or collinear
-/// constraints) or the iteration meets a degenerate geometry.
+/// (radial velocity ignored; all zs treated as simultaneous), with an optional height prior. Starts at
+/// `position_m`, at most max_iterations steps. Returns nullopt if the normal matrix is singular (too
+/// few or collinear constraints) or the iteration meets a degenerate geometry.
 std::optional<PositionFix> refine_position(std::span<const RadarMeasurement> zs, const Eigen::Vector3d& position_m,
-                                           int max_iterations = 20);
+                                           int max_iterations = 20, HeightPrior height = {});
 
 /// Position from one measurement holding range, azimuth and elevation: s + r u(az, el), refined.
 std::optional<PositionFix> locate_range_bearing(const RadarMeasurement& z);
@@ -41,5 +47,10 @@ std::optional<PositionFix> multilaterate(std::span<const RadarMeasurement> zs, d
 /// Triangulation from the azimuth+elevation components of zs (>= 2 sensors, non-parallel lines of
 /// sight): the least-squares point closest to all lines of sight, then Gauss-Newton on the angles.
 std::optional<PositionFix> triangulate(std::span<const RadarMeasurement> zs);
+
+/// Horizontal triangulation from azimuth-only measurements (>= 2 sensors, non-parallel): the
+/// least-squares crossing of the vertical planes of the azimuths, the height taken from the prior (its
+/// sigma becomes the fix's vertical uncertainty), then Gauss-Newton on the azimuths and the prior.
+std::optional<PositionFix> triangulate_azimuths(std::span<const RadarMeasurement> zs, HeightPrior height);
 
 }  // namespace drn::tracking

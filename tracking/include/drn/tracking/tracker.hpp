@@ -2,6 +2,13 @@
 // One UAV's target tracker: a single target, fed with its own radar's detections and the ones its
 // neighbours relay (late by some slots), in any arrival order.
 //
+// Initiation, in order of preference: one radar with range + azimuth + elevation; ranges of three or
+// more radars (multilateration); azimuth + elevation of two or more radars (triangulation); azimuth
+// only of two or more radars (horizontal triangulation with the height prior init_altitude_hint_m
+// +- init_altitude_sigma_m). Among the candidate fixes, the one that most other buffered detections
+// agree with (inside the gate) wins, so that a false alarm rarely starts a track; the track starts
+// tentative and is dropped if the next detections do not confirm it.
+//
 // Per step: measurements are grouped into frames (same sensor, same time); each frame is gated by the
 // squared Mahalanobis distance of its detections against the track (chi-square quantile at
 // gate_probability for the detection's dimension), the nearest gated one updates the track, the others
@@ -52,7 +59,9 @@ struct TrackerConfig {
   int max_pending_measurements = 4096;  ///< capacity of the queue between add() and step()
   double init_window_s = 1.0;       ///< detections combined for an initiation are at most this far apart
   double init_speed_sigma_mps = 5.0;  ///< prior std of each velocity component at initiation
-  double init_altitude_hint_m = 20.0;  ///< picks the mirror root of a coplanar multilateration
+  double init_altitude_hint_m = 20.0;  ///< picks the mirror root of a coplanar multilateration, and is
+                                       ///< the height prior of an azimuth-only initiation
+  double init_altitude_sigma_m = 30.0; ///< std of that height prior (azimuth-only initiation)
   int confirm_hits = 3;             ///< associated frames (including the initiating ones) to confirm
   double tentative_timeout_s = 3.0; ///< a tentative track without an update for this long is dropped
   double lost_after_s = 15.0;       ///< a confirmed track without an update for this long is lost
