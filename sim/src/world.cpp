@@ -51,20 +51,25 @@ std::vector<TargetSample> target_random_walk(const TargetSettings& s, const Worl
     heading += s.heading_noise_rad_per_sqrt_s * std::sqrt(slot_s) * gauss(rng);
     Eigen::Vector3d v = Eigen::Vector3d::Zero();
     constexpr double kTurn = std::numbers::pi / 12.0;  // 15 deg
-    for (int m = 0; m <= 12; ++m) {
-      bool found = false;
-      for (int sign : {+1, -1}) {
-        if (m == 0 && sign < 0) continue;
-        const double h = heading + sign * m * kTurn;
-        const Eigen::Vector3d d(std::cos(h), std::sin(h), 0.0);
-        if (free(p + step * d)) {
-          heading = h;
-          v = s.speed_mps * d;
-          found = true;
-          break;
+    // First pass: the next step and a look-ahead point kLookAheadSteps steps on must be free, so the
+    // target starts turning before a wall and turns gradually (a sharp turn would be a velocity jump
+    // no tracker model expects). Second pass: only the next step (a dead end).
+    constexpr double kLookAheadSteps = 4.0;
+    bool found = false;
+    for (int pass = 0; pass < 2 && !found; ++pass) {
+      for (int m = 0; m <= 12 && !found; ++m) {
+        for (int sign : {+1, -1}) {
+          if (m == 0 && sign < 0) continue;
+          const double h = heading + sign * m * kTurn;
+          const Eigen::Vector3d d(std::cos(h), std::sin(h), 0.0);
+          if (free(p + step * d) && (pass == 1 || free(p + kLookAheadSteps * step * d))) {
+            heading = h;
+            v = s.speed_mps * d;
+            found = true;
+            break;
+          }
         }
       }
-      if (found) break;
     }
     heading = std::remainder(heading, 2.0 * std::numbers::pi);
     out[static_cast<std::size_t>(k)] = {k * slot_s, p, v};

@@ -38,9 +38,10 @@ struct TargetSample {
 
 /// The article's target: a random walk at constant speed. Each slot the heading (horizontal direction)
 /// takes a Gaussian increment N(0, sigma^2 dt) and the target moves speed * dt along it at its constant
-/// altitude. A step that would enter a building (closer than the clearance) or leave the bounds is
-/// turned instead by the smallest multiple of 15 deg (left first, then right) that is free, so the target
-/// walks the streets and turns at corners; with no free direction it stops for that slot.
+/// altitude. A heading whose next step, or whose point 4 steps ahead, would enter a building (closer
+/// than the clearance) or leave the bounds is turned instead by the smallest multiple of 15 deg (left
+/// first, then right) that is free, so the target walks the streets and turns gradually at corners
+/// (then only the next step is required free); with no free direction it stops for that slot.
 /// velocity_mps of sample k is the velocity over [t_k, t_k+1] (constant speed), of the last sample the
 /// previous one's. Deterministic for the generator's state.
 std::vector<TargetSample> target_random_walk(const TargetSettings& settings, const World& world, double slot_s,
