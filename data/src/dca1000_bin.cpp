@@ -338,20 +338,21 @@ Dca1000PacketReport reassemble_dca1000_packets(const std::filesystem::path& in_p
   std::uint64_t expected_count = 0;
   std::uint32_t prev_seq = 0;
   while (offset < size) {
-    const std::string at = " (record at file offset " + std::to_string(offset) + ")";
+    // Built only for a message: the per-packet path allocates nothing.
+    const auto at = [offset] { return " (record at file offset " + std::to_string(offset) + ")"; };
     if (size - offset < kPacketHeaderBytes) {
       throw InputError(name + " ends inside a packet header: " + std::to_string(size - offset) + " of " +
-                       std::to_string(kPacketHeaderBytes) + " bytes" + at);
+                       std::to_string(kPacketHeaderBytes) + " bytes" + at());
     }
     // Every record holds P payload bytes except the last, which runs to the end of the file.
     const std::size_t avail = static_cast<std::size_t>(std::min<std::uint64_t>(size - offset, record.size()));
     in.read_at(offset, record.data(), avail, "a packet");
     const PacketHeader h = decode_header(record.data());
     const std::size_t len = avail - kPacketHeaderBytes;
-    if (len == 0) throw InputError(name + ": packet " + std::to_string(h.sequence) + " has no payload" + at);
+    if (len == 0) throw InputError(name + ": packet " + std::to_string(h.sequence) + " has no payload" + at());
     if (h.sequence <= prev_seq) {
       throw InputError(name + ": sequence number " + std::to_string(h.sequence) + " after " +
-                       std::to_string(prev_seq) + at + "; sequence numbers count up from 1, duplicated or "
+                       std::to_string(prev_seq) + at() + "; sequence numbers count up from 1, duplicated or "
                        "reordered packets are not supported");
     }
     const std::uint64_t gap = static_cast<std::uint64_t>(h.sequence) - prev_seq - 1;
@@ -359,7 +360,7 @@ Dca1000PacketReport reassemble_dca1000_packets(const std::filesystem::path& in_p
       throw InputError(name + ": packet " + std::to_string(h.sequence) + " says " + std::to_string(h.byte_count) +
                        " bytes were sent before it, expected " + std::to_string(expected_count + gap * p) + " (" +
                        std::to_string(expected_count) + " received up to packet " + std::to_string(prev_seq) +
-                       " + " + std::to_string(gap) + " lost packets of " + std::to_string(p) + " bytes)" + at);
+                       " + " + std::to_string(gap) + " lost packets of " + std::to_string(p) + " bytes)" + at());
     }
     if (gap > 0) {
       LostPacketRun run{prev_seq + 1, h.sequence - 1, expected_count, h.byte_count - expected_count};
