@@ -36,6 +36,7 @@ endif()
 
 include(cmake/DrnHelpers.cmake)
 
+add_subdirectory(math)
 add_subdirectory(data)
 add_subdirectory(dsp)
 add_subdirectory(detection)

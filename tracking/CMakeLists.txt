@@ -9,4 +9,4 @@ drn_add_library(tracking
     src/initiation.cpp
     src/tracker.cpp
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS)
+  PRIVATE_DEPS drn::math)

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "drn/data/errors.hpp"
+#include "drn/math/incomplete_gamma.hpp"
 
 namespace drn {
 
@@ -35,45 +36,8 @@ std::string to_string(CfarKind kind) {
 // Special functions (double precision).
 namespace {
 
-// Regularised incomplete gamma functions P(a, x) and Q(a, x) = 1 - P, each computed directly in
-// the region where it is small so that tails keep their relative precision (series for
-// x < a + 1, Lentz continued fraction otherwise).
-void incomplete_gamma(double a, double x, double& p, double& q) {
-  if (x <= 0.0) {
-    p = 0.0;
-    q = 1.0;
-    return;
-  }
-  const double log_prefactor = -x + a * std::log(x) - std::lgamma(a);
-  if (x < a + 1.0) {
-    double ap = a, del = 1.0 / a, sum = del;
-    for (int i = 0; i < 100000; ++i) {
-      ap += 1.0;
-      del *= x / ap;
-      sum += del;
-      if (std::abs(del) < std::abs(sum) * 1e-16) break;
-    }
-    p = sum * std::exp(log_prefactor);
-    q = 1.0 - p;
-    return;
-  }
-  constexpr double kTiny = 1e-300;
-  double b = x + 1.0 - a, c = 1.0 / kTiny, d = 1.0 / b, h = d;
-  for (int i = 1; i < 100000; ++i) {
-    const double an = -i * (i - a);
-    b += 2.0;
-    d = an * d + b;
-    if (std::abs(d) < kTiny) d = kTiny;
-    c = b + an / c;
-    if (std::abs(c) < kTiny) c = kTiny;
-    d = 1.0 / d;
-    const double del = d * c;
-    h *= del;
-    if (std::abs(del - 1.0) < 1e-16) break;
-  }
-  q = std::exp(log_prefactor) * h;
-  p = 1.0 - q;
-}
+// Regularised incomplete gamma functions P(a, x) and Q(a, x) = 1 - P (drn/math/incomplete_gamma.hpp).
+void incomplete_gamma(double a, double x, double& p, double& q) { math::regularized_gamma(a, x, p, q); }
 
 double gamma_q(double a, double x) {
   double p, q;

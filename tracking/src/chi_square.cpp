@@ -3,41 +3,18 @@
 #include <cmath>
 #include <limits>
 
+#include "drn/math/incomplete_gamma.hpp"
+
 namespace drn::tracking {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Regularised lower incomplete gamma P(a, x), a > 0, x >= 0.
-// Series sum_{n>=0} x^n / (a (a+1) ... (a+n)) for x < a + 1 (converges fast there), otherwise
-// 1 - Q(a, x) with Q from its continued fraction evaluated by the modified Lentz method.
+// Regularised lower incomplete gamma P(a, x), a > 0, x >= 0 (drn/math/incomplete_gamma.hpp).
 double regularized_lower_gamma(double a, double x) {
-  if (x <= 0.0) return 0.0;
-  const double log_prefactor = a * std::log(x) - x - std::lgamma(a);
-  if (x < a + 1.0) {
-    double term = 1.0 / a, sum = term;
-    for (int n = 1; n < 100000; ++n) {
-      term *= x / (a + n);
-      sum += term;
-      if (std::abs(term) < std::abs(sum) * 1e-16) break;
-    }
-    return sum * std::exp(log_prefactor);
-  }
-  constexpr double kTiny = 1e-300;
-  double b = x + 1.0 - a, c = 1.0 / kTiny, d = 1.0 / b, f = d;
-  for (int n = 1; n < 100000; ++n) {
-    const double an = -n * (n - a);
-    b += 2.0;
-    d = an * d + b;
-    if (std::abs(d) < kTiny) d = kTiny;
-    c = b + an / c;
-    if (std::abs(c) < kTiny) c = kTiny;
-    d = 1.0 / d;
-    const double delta = d * c;
-    f *= delta;
-    if (std::abs(delta - 1.0) < 1e-16) break;
-  }
-  return 1.0 - std::exp(log_prefactor) * f;
+  double p = 0.0, q = 1.0;
+  math::regularized_gamma(a, x, p, q);
+  return p;
 }
 }  // namespace
 
