@@ -14,24 +14,12 @@
 
 #include "drn/data/capture.hpp"
 #include "drn/data/errors.hpp"
+#include "fuzz_scratch.hpp"
 
 namespace {
 
-std::string scratch_path(const char* ext) {
-  const char* dir = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
-  return std::string(dir) + "/drn-fuzz-npy-" + std::to_string(getpid()) + ext;
-}
-
-void write_file(const std::string& path, const std::uint8_t* data, std::size_t size) {
-  const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  if (fd < 0) __builtin_trap();
-  for (std::size_t done = 0; done < size;) {
-    const ssize_t n = write(fd, data + done, size - done);
-    if (n <= 0) __builtin_trap();
-    done += static_cast<std::size_t>(n);
-  }
-  close(fd);
-}
+std::string scratch_path(const char* tag) { return drn::fuzz::scratch_path("npy", tag); }
+using drn::fuzz::write_file;
 
 drn::RadarConfig small_config() {
   drn::RadarConfig c;
