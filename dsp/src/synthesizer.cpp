@@ -17,6 +17,7 @@
 #include <cstring>
 #include <limits>
 #include <numbers>
+#include <type_traits>
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
@@ -177,74 +178,95 @@ DRN_INLINE F fma_v(F a, F b, F c) {
   return r;
 }
 
+/// The constants of box_muller for one noise level, each ln coefficient times -sigma^2 (rounded to
+/// float once, by the same scalar operations in every clone).
+struct NoiseCoeffs {
+  float p[11];        ///< -sigma^2 x (P's nine coefficients from the highest degree, -1/2, 1)
+  float ln2;          ///< -sigma^2 ln 2
+  explicit NoiseCoeffs(float sigma) {
+    static constexpr float kLnPoly[11] = {0.0669810399f, -0.117820829f, 0.119732775f, -0.123918533f, 0.142045066f,
+                                          -0.166683421f, 0.200030118f,  -0.250000149f, 0.333332956f, -0.5f, 1.0f};
+    const float s2 = sigma * sigma;
+    for (std::size_t k = 0; k < 11; ++k) p[k] = -s2 * kLnPoly[k];
+    ln2 = -s2 * 0.693147181f;
+  }
+};
+
 /// Complex circular Gaussian noise with E|z|^2 = sigma^2 from two 24-bit draws per lane.
-/// Box-Muller: z = sigma sqrt(-ln u1) exp(j theta), with u1 = (k + 1) 2^-24 in (0, 1] and theta
-/// = 4 phi, phi = (pi / 2) k' 2^-24 - pi / 4 in [-pi/4, pi/4) (k, k' the top 24 bits of the two draws).
+/// Box-Muller: z = sqrt(-sigma^2 ln u1) exp(j theta), with u1 = (k + 1) 2^-24 in (0, 1] (k the top
+/// 24 bits of the first draw) and theta = phi + q pi / 2: the quadrant q is the top two bits of the
+/// second draw, phi = (pi / 2) k' 2^-22 - pi / 4 in [-pi/4, pi/4) from its next 22 bits k', so
+/// theta is uniform on 2^24 points of the circle.
 /// ln u1 = e ln 2 + ln m with the mantissa m folded into [sqrt(1/2), sqrt(2)) and
-/// ln m = t - t^2/2 + t^3 P(t), t = m - 1 (exact), P of degree 8: a weighted least-squares fit on
+/// ln m = t (1 - t/2 + t^2 P(t)), t = m - 1 (exact), P of degree 8: a weighted least-squares fit on
 /// 400 Chebyshev nodes of [sqrt(1/2) - 1, sqrt(2) - 1], coefficients rounded to float; the rounded
 /// polynomial is within 5.6e-10 of ln(1 + t) on the whole interval (evaluated in double on 2e5
-/// points when it was fitted), below the float rounding of the result (~3e-8). No division.
-/// cos/sin of phi by Taylor series to phi^8 / phi^9 (truncation < 2.5e-8 / 1.8e-9 at |phi| = pi/4),
-/// then two double-angle steps (cos 2x = c^2 - s^2, sin 2x = 2 s c), which at most quadruple the
-/// error: ~1e-7 of the radius, far below what any statistic of the noise resolves. Horner steps as
-/// fused multiply-adds. Branch-free. The radius is cut at sqrt(24 ln 2) = 4.08 sigma (u1 >= 2^-24),
-/// probability 2^-24 per sample. (Until 2026-12 a division-based atanh series for ln and phi^13
-/// series for cos/sin of theta / 2 without FMA: the noise pass was 1.5x slower; other bits.)
+/// points when it was fitted), below the float rounding of the result (~3e-8). The polynomial
+/// (Estrin's scheme) carries the factor -sigma^2 in its coefficients (NoiseCoeffs), so the square
+/// root gives the radius directly. -sigma^2 ln u1 >= 0 needs no clamp: for e = 0, t <= 0 and the factor is
+/// negative; for e <= -1, |e ln 2| >= 0.69 exceeds |ln m| <= 0.35. No division.
+/// cos/sin of phi by Taylor series to phi^8 / phi^9 (truncation < 2.5e-8 / 1.8e-9 at |phi| = pi/4);
+/// the quadrant turn (c, s) -> (-s, c) -> (-c, -s) -> (s, -c) is a swap and two sign flips on the
+/// bits (exact). Every polynomial step is a fused multiply-add. Branch-free. The radius is cut at
+/// sqrt(24 ln 2) = 4.08 sigma (u1 >= 2^-24), probability 2^-24 per sample. (Until 2026-12 the angle
+/// was theta = 4 phi with two double-angle steps and the radius was scaled by sigma afterwards: six
+/// more multiplies per sample, other bits; before that a division-based atanh series for ln.)
 template <class F, class I, class U>
-DRN_INLINE void box_muller(U a, U b, float sigma, F& zr, F& zi) {
-  // u1 = 2^e m, m in [1, 2), folded into [sqrt(1/2), sqrt(2)) with integer ops on the bits
+DRN_INLINE void box_muller(U a, U b, const NoiseCoeffs& c, F& zr, F& zi) {
+  // float(k + 1) is exact (k + 1 <= 2^24); its bits give e and m of u1 = (k + 1) 2^-24 directly
+  // (the 2^-24 is the -24 in e). m folded into [sqrt(1/2), sqrt(2)) with integer ops on the bits
   // (halving m is subtracting one from its exponent field).
-  const F u1 = __builtin_convertvector((I)((a >> 8) + 1u), F) * 0x1.0p-24f;
-  const I bits = (I)u1;
+  const F k1 = __builtin_convertvector((I)((a >> 8) + 1u), F);
+  const I bits = (I)k1;
   const I mant = bits & 0x007FFFFF;
   // m > sqrt(2) (0x3FB504F3): all ones (-1) or 0, by an arithmetic shift rather than a vector
   // comparison (which GCC 12 does not always keep in vector registers).
   const I big = (0x003504F3 - mant) >> 31;
-  const I e = ((bits >> 23) - 127) - big;
+  const I e = ((bits >> 23) - (127 + 24)) - big;
   const F m = (F)((mant | 0x3F800000) - (big & 0x00800000));
   const F t = m - 1.0f;  // exact (Sterbenz: m in [1/2, 2])
-  const F z = t * t;
-  F p = F{} + 0.0669810399f;
-  p = fma_v(p, t, F{} - 0.117820829f);
-  p = fma_v(p, t, F{} + 0.119732775f);
-  p = fma_v(p, t, F{} - 0.123918533f);
-  p = fma_v(p, t, F{} + 0.142045066f);
-  p = fma_v(p, t, F{} - 0.166683421f);
-  p = fma_v(p, t, F{} + 0.200030118f);
-  p = fma_v(p, t, F{} - 0.250000149f);
-  p = fma_v(p, t, F{} + 0.333332956f);
-  const F ln_m = fma_v(t * z, p, fma_v(z, F{} - 0.5f, t));
-  // -ln u >= 0; |.| removes a rounding-level negative value at u = 1 before the square root.
-  const F ln_u = fma_v(__builtin_convertvector(e, F), F{} + 0.693147181f, ln_m);
-  const F minus_ln_u = (F)((I)ln_u & 0x7FFFFFFF);
+  // h(t) = sum_k p[10 - k] t^k by Estrin's scheme (pairs, then t^2, t^4, t^8): a dependency chain
+  // of 4 multiply-adds instead of Horner's 10, which had kept the out-of-order window full.
+  auto cst = [&c](std::size_t k) { return F{} + c.p[10 - k]; };  // coefficient of t^k
+  const F t2 = t * t;
+  const F t4 = t2 * t2;
+  const F t8 = t4 * t4;
+  const F e0 = fma_v(cst(1), t, cst(0)), e1 = fma_v(cst(3), t, cst(2)), e2 = fma_v(cst(5), t, cst(4));
+  const F e3 = fma_v(cst(7), t, cst(6)), e4 = fma_v(cst(9), t, cst(8));
+  const F d0 = fma_v(fma_v(e3, t2, e2), t4, fma_v(e1, t2, e0));  // degrees 0..7
+  const F d1 = fma_v(cst(10), t2, e4);                            // degrees 8..10, over t^8
+  const F h = fma_v(d1, t8, d0);
+  const F r2 = fma_v(__builtin_convertvector(e, F), F{} + c.ln2, h * t);  // -sigma^2 ln u1
   F r;
-  for (std::size_t k = 0; k < sizeof(F) / sizeof(float); ++k) r[k] = std::sqrt(minus_ln_u[k]);  // sqrtps
-  r *= sigma;
-  const F phi = fma_v(__builtin_convertvector((I)(b >> 8), F), F{} + 1.57079633f * 0x1.0p-24f, F{} - 0.785398163f);
+  for (std::size_t k = 0; k < sizeof(F) / sizeof(float); ++k) r[k] = std::sqrt(r2[k]);  // sqrtps
+  const F phi = fma_v(__builtin_convertvector((I)((b >> 8) & 0x003FFFFFu), F), F{} + 1.57079633f * 0x1.0p-22f,
+                      F{} - 0.785398163f);
   const F p2 = phi * phi;
   F q = fma_v(p2, F{} + 1.0f / 362880, F{} - 1.0f / 5040);
   q = fma_v(p2, q, F{} + 1.0f / 120);
   q = fma_v(p2, q, F{} - 1.0f / 6);
   q = fma_v(p2, q, F{} + 1.0f);
-  F sn = phi * q;
+  const F sn = phi * q;
   F cs = fma_v(p2, F{} + 1.0f / 40320, F{} - 1.0f / 720);
   cs = fma_v(p2, cs, F{} + 1.0f / 24);
   cs = fma_v(p2, cs, F{} - 0.5f);
   cs = fma_v(p2, cs, F{} + 1.0f);
-  for (int k = 0; k < 2; ++k) {  // 2 phi, then 4 phi
-    const F c2 = fma_v(cs, cs, -(sn * sn));
-    sn = (sn + sn) * cs;
-    cs = c2;
-  }
-  zr = r * cs;
-  zi = r * sn;
+  // Quadrant q = (bit 31, bit 30) of b: bit 30 swaps cos and sin, bit 31 flips the sign of the
+  // second part, bit 31 xor bit 30 that of the first.
+  const U b1 = b << 1;
+  const I swap = (I)b1 >> 31;
+  const I ci = (I)cs, si = (I)sn;
+  const I x = ((ci & ~swap) | (si & swap)) ^ (I)((b ^ b1) & 0x80000000u);
+  const I y = ((si & ~swap) | (ci & swap)) ^ (I)(b & 0x80000000u);
+  zr = r * (F)x;
+  zi = r * (F)y;
 }
 
 /// Writes noise samples to (re, im), which start the chirp's accumulation (no separate zeroing
 /// pass). `padded` is a multiple of kLanes (the rows are padded; samples past Ns are discarded).
 template <std::size_t W>
 DRN_INLINE void fill_noise_body(float* re, float* im, std::size_t padded, float sigma, LaneRng& rng) {
+  const NoiseCoeffs coeffs(sigma);
   using F = typename Vec<W>::F;
   using I = typename Vec<W>::I;
   using U = typename Vec<W>::U;
@@ -262,7 +284,7 @@ DRN_INLINE void fill_noise_body(float* re, float* im, std::size_t padded, float 
       const U a = xoshiro_next(s0[j], s1[j], s2[j], s3[j]);
       const U b = xoshiro_next(s0[j], s1[j], s2[j], s3[j]);
       F zr, zi;
-      box_muller<F, I, U>(a, b, sigma, zr, zi);
+      box_muller<F, I, U>(a, b, coeffs, zr, zi);
       storev(re + n + j * W, zr);
       storev(im + n + j * W, zi);
     }
@@ -389,7 +411,9 @@ DRN_INLINE void add_tones_body(float* re, float* im, std::size_t padded, const T
       }
     }
     const std::size_t end = std::min(padded, b0 + kBlock);
-    for (std::size_t n = b0; n < end; n += kToneLanes) {
+    // The lanes step only between the block's groups of 32 samples, not after the last one (whose
+    // product would be discarded: a quarter of the multiplies of a 128-sample block).
+    auto group = [&](std::size_t n, auto step) {
       #pragma GCC unroll 16
       for (std::size_t j = 0; j < 2 * S; ++j) {
         const std::size_t m = n + j * W;
@@ -398,12 +422,15 @@ DRN_INLINE void add_tones_body(float* re, float* im, std::size_t padded, const T
         for (std::size_t t = 0; t < T; ++t) {
           acc_r = acc_r + xr[t][j];
           acc_i = acc_i + xi[t][j];
-          cmul(xr[t][j], xi[t][j], step_re[t], step_im[t], xr[t][j], xi[t][j]);
+          if constexpr (decltype(step)::value) cmul(xr[t][j], xi[t][j], step_re[t], step_im[t], xr[t][j], xi[t][j]);
         }
         storev(re + m, acc_r);
         storev(im + m, acc_i);
       }
-    }
+    };
+    std::size_t n = b0;
+    for (; n + kToneLanes < end; n += kToneLanes) group(n, std::true_type{});
+    group(n, std::false_type{});
     for (std::size_t t = 0; t < T; ++t) z_block[t] *= w_block[t];
   }
 }
@@ -416,6 +443,19 @@ DRN_INLINE void add_tones_list(float* re, float* im, std::size_t padded, const T
   std::size_t i = 0;
   for (; i + T <= count; i += T) add_tones_body<W, T>(re, im, padded, view, idx + i);
   for (; i < count; ++i) add_tones_body<W, 1>(re, im, padded, view, idx + i);
+}
+
+/// cos x and sin(x) / x from x^2 by their Taylor series to x^8 (Horner in x^2, products by the
+/// reciprocal factorials: no division; until 2026-12 the nested form divided by 12, 30, ... per
+/// term, seven divisions that bound the phasor kernels). For |x| <= 0.05 the truncation is below
+/// 1e-17.
+template <class D>
+DRN_INLINE D small_cos(D x2) {
+  return 1.0 + x2 * (-0.5 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320))));
+}
+template <class D>
+DRN_INLINE D small_sin_over_x(D x2) {
+  return 1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880))));
 }
 
 /// exp(j 2 pi k / 256), k < 256, made once by std::polar (planar, for vector gathers).
@@ -459,8 +499,8 @@ DRN_INLINE void unit_phasors_body(const double* cycles, std::size_t n, double* o
     const H k = __builtin_convertvector(capped, H);  // truncation: min(int(scaled), 255)
     const D x = kTwoPi / 256.0 * (scaled - __builtin_convertvector(k, D));  // in [0, 2 pi / 256)
     const D x2 = x * x;
-    const D c = 1.0 - x2 / 2 * (1.0 - x2 / 12 * (1.0 - x2 / 30 * (1.0 - x2 / 56)));
-    const D s = x * (1.0 - x2 / 6 * (1.0 - x2 / 20 * (1.0 - x2 / 42 * (1.0 - x2 / 72))));
+    const D c = small_cos(x2);
+    const D s = x * small_sin_over_x(x2);
     D tr, ti;
     for (std::size_t l = 0; l < WD; ++l) {
       tr[l] = table.re[k[l]];
@@ -484,8 +524,8 @@ DRN_INLINE void small_phasors_body(const double* x_rad, std::size_t n, double* o
     const D x = loadv<D>(x_rad + i);
     const D x2 = x * x;
     worst = worst > x2 ? worst : x2;
-    storev(out_re + i, 1.0 - x2 / 2 * (1.0 - x2 / 12 * (1.0 - x2 / 30 * (1.0 - x2 / 56))));
-    storev(out_im + i, x * (1.0 - x2 / 6 * (1.0 - x2 / 20 * (1.0 - x2 / 42 * (1.0 - x2 / 72)))));
+    storev(out_re + i, small_cos(x2));
+    storev(out_im + i, x * small_sin_over_x(x2));
   }
   bool large = false;
   for (std::size_t l = 0; l < WD; ++l) large |= worst[l] > 0.05 * 0.05;
@@ -595,21 +635,40 @@ __attribute__((target("avx512f"))) inline void stream_store_avx512(float* p, Vec
 }
 #endif
 
+/// The ADC's rounding of one part: clamped to [lo, hi] (integers), then rounded to the nearest
+/// integer, ties to even (the FPU's default mode, by the 1.5 * 2^23 trick: |x| < 2^22 after the
+/// clamp). Clamping first gives the same value as rounding first and clamping after (lo and hi are
+/// integers and rounding is monotonic); NaN stays NaN in both.
+template <class F>
+DRN_INLINE F adc_round(F x, float lo, float hi) {
+  constexpr float kMagic = 12582912.0f;  // 1.5 * 2^23
+  x = x < lo ? lo : x;
+  x = x > hi ? hi : x;
+  return (x + kMagic) - kMagic;  // not folded: no -ffast-math, no reassociation
+}
+
+/// 1 when the ADC clips x: its rounding (after a pre-clip to [lo - 1, hi + 1]) leaves [lo, hi].
+DRN_INLINE bool adc_clips(float x, float lo, float hi) {
+  constexpr float kMagic = 12582912.0f;
+  x = std::min(std::max(x, lo - 1.0f), hi + 1.0f);
+  const float rounded = (x + kMagic) - kMagic;
+  return rounded < lo || rounded > hi;
+}
+
 /// Writes (re, im) as interleaved complex samples to `dst` (`count` samples); with `quantise`, each
-/// part rounded to the nearest integer (ties to even, the FPU's default mode, via the 1.5 * 2^23
-/// trick after a pre-clip to |x| < 2^22) and clipped to [lo, hi]. Returns the number of samples with
-/// I or Q clipped. Whole vectors, then a scalar tail (the same operations in every ISA clone).
+/// part rounded and clamped by adc_round. Returns the number of samples with I or Q clipped.
+/// Whole vectors, then a scalar tail (the same operations in every ISA clone). Clipping is rare, so
+/// the vector loop only keeps the row's largest and smallest part; only a row that reaches the
+/// clipping thresholds (x >= hi + 1/2 or x < lo - 1/2, which round outside [lo, hi]) is counted
+/// sample by sample by adc_clips. (Until 2026-12 every part was tested for clipping in the loop:
+/// the same values and counts, twice the vector operations.)
 template <std::size_t W>
 DRN_INLINE std::size_t write_chirp_body(cf32* dst, const float* re, const float* im, std::size_t count,
                                         bool quantise, float lo, float hi) {
   using F = typename Vec<W>::F;
-  using I = typename Vec<W>::I;
-  using U = typename Vec<W>::U;
   float* out = reinterpret_cast<float*>(dst);  // std::complex<float> is layout-compatible with float[2]
-  constexpr float kMagic = 12582912.0f;        // 1.5 * 2^23
-  std::size_t clipped = 0;
   std::size_t n = 0;
-  I clipped_lanes{};  // clipped samples per lane
+  F top = F{} + lo, bottom = F{} + hi;  // running max and min of the parts (the row is never empty)
   // The cube (3 MB for the AWR1843 frame, more than L2) is written once and not read back here:
   // non-temporal stores skip reading each line in before it is overwritten (the write pass was
   // store-bound). Same values; a whole-vector-aligned row is required (rows of a multiple of 8
@@ -637,23 +696,11 @@ DRN_INLINE std::size_t write_chirp_body(cf32* dst, const float* re, const float*
   for (; n + W <= count; n += W) {
     F r = loadv<F>(re + n), i = loadv<F>(im + n);
     if (quantise) {
-      U hit{};
-      auto round_clip = [&](F x) {
-        x = x < lo - 1.0f ? lo - 1.0f : x;
-        x = x > hi + 1.0f ? hi + 1.0f : x;
-        const F rounded = (x + kMagic) - kMagic;  // not folded: no -ffast-math, no reassociation
-        F clamped = rounded < lo ? lo : rounded;
-        clamped = clamped > hi ? hi : clamped;
-        // Clipped <=> the bit patterns differ (the clamp returns `rounded` itself or lo/hi). Tested
-        // without a vector comparison (GCC 12 scalarises a 16-lane compare-to-mask on AVX-512F):
-        // (d | -d) >> 31 is 1 exactly when d != 0.
-        const U d = (U)clamped ^ (U)rounded;
-        hit |= (d | (0u - d)) >> 31;
-        return clamped;
-      };
-      r = round_clip(r);
-      i = round_clip(i);
-      clipped_lanes += (I)hit;
+      const F hi_part = r > i ? r : i, lo_part = r < i ? r : i;
+      top = hi_part > top ? hi_part : top;  // (a NaN part never enters the extremes)
+      bottom = lo_part < bottom ? lo_part : bottom;
+      r = adc_round(r, lo, hi);
+      i = adc_round(i, lo, hi);
     }
     if constexpr (W == 4) {
       put(out + 2 * n, __builtin_shufflevector(r, i, 0, 4, 1, 5));
@@ -668,25 +715,26 @@ DRN_INLINE std::size_t write_chirp_body(cf32* dst, const float* re, const float*
              __builtin_shufflevector(r, i, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31));
     }
   }
+  float top_s = lo, bottom_s = hi;
+  for (std::size_t k = 0; k < W; ++k) {
+    top_s = std::max(top_s, top[k]);
+    bottom_s = std::min(bottom_s, bottom[k]);
+  }
   for (; n < count; ++n) {
     float r = re[n], i = im[n];
     if (quantise) {
-      bool hit = false;
-      auto round_clip = [&](float x) {
-        x = std::min(std::max(x, lo - 1.0f), hi + 1.0f);
-        const float rounded = (x + kMagic) - kMagic;
-        const float clamped = std::min(std::max(rounded, lo), hi);
-        hit = hit || clamped != rounded;
-        return clamped;
-      };
-      r = round_clip(r);
-      i = round_clip(i);
-      clipped += hit;
+      top_s = std::max({top_s, r, i});
+      bottom_s = std::min({bottom_s, r, i});
+      r = adc_round(r, lo, hi);
+      i = adc_round(i, lo, hi);
     }
     out[2 * n] = r;
     out[2 * n + 1] = i;
   }
-  for (std::size_t k = 0; k < W; ++k) clipped += static_cast<std::size_t>(clipped_lanes[k]);
+  std::size_t clipped = 0;
+  if (quantise && (top_s >= hi + 0.5f || bottom_s < lo - 0.5f)) {
+    for (std::size_t k = 0; k < count; ++k) clipped += adc_clips(re[k], lo, hi) || adc_clips(im[k], lo, hi);
+  }
   return clipped;
 }
 
@@ -976,6 +1024,7 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
   constexpr std::size_t kSetupBlock = 16;
   Eigen::Vector3d block_u[kSetupBlock], block_beat_u[kSetupBlock];
   const double c_fs = kSpeedOfLight_mps * fs_hz_;
+  const double carrier_cycles_per_m = f_a_hz_ / kSpeedOfLight_mps;
   std::size_t nsc = 0, ntone = 0;
   for (std::size_t i = 0; i < total;) {
     const std::size_t block_start = nsc;
@@ -1020,8 +1069,9 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
         for (const Eigen::Vector3d& p_tx : txs) {
           const Eigen::Vector3d p = p_tx + rx_[r];
           const double p_dot_u = p.dot(u);
-          const double tau = (two_range - p_dot_u) / kSpeedOfLight_mps;
-          ts.carrier_cycles[ntone] = f_a_hz_ * tau;
+          // f_a tau = f_a (2 R - p.u) / c, by the product with f_a / c (no division per tone; the
+          // rounding of f_a / c is 1e-16 relative: 3e-12 cycles at 3e4 cycles of delay).
+          ts.carrier_cycles[ntone] = carrier_cycles_per_m * (two_range - p_dot_u);
           ts.antenna_rad[ntone] = beat_rad_per_m * (opt.range_migration ? p_dot_u : p.dot(beat_u));
           ++ntone;
         }
