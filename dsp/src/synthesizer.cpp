@@ -1025,6 +1025,10 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
   Eigen::Vector3d block_u[kSetupBlock], block_beat_u[kSetupBlock];
   const double c_fs = kSpeedOfLight_mps * fs_hz_;
   const double carrier_cycles_per_m = f_a_hz_ / kSpeedOfLight_mps;
+  const double beat_cycles_per_m = 2.0 * slope_hz_per_s_ / c_fs;
+  // amplitude_counts(rcs, R) = sqrt(P_t G_t G_r lambda^2 rcs K / ((4 pi)^3 L)) / R^2, with the
+  // constant factors multiplied once per chirp: one division and one square root per scatterer.
+  const double gain_counts2 = gain_factor_ * counts2_per_watt_;
   std::size_t nsc = 0, ntone = 0;
   for (std::size_t i = 0; i < total;) {
     const std::size_t block_start = nsc;
@@ -1032,7 +1036,7 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
       const ScattererState& s = states[i];
       const double range = s.position_m.norm();
       if (range < kMinRange_m || s.rcs_m2 <= 0.0) continue;
-      const Eigen::Vector3d u = s.position_m / range;
+      const Eigen::Vector3d u = s.position_m * (1.0 / range);  // one division, not three
       // The beat step uses the state of this chirp (range migration) or of the frame start. With
       // migration the frame-start direction would be u itself (range >= kMinRange_m here), so it
       // is not recomputed (three divisions per scatterer and chirp saved; same values).
@@ -1041,7 +1045,7 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
       if (!opt.range_migration) {
         const ScattererState& s0 = frame_start_states_[i];
         beat_range = std::max(s0.position_m.norm(), kMinRange_m);
-        block_beat_u[nsc - block_start] = s0.position_m / beat_range;
+        block_beat_u[nsc - block_start] = s0.position_m * (1.0 / beat_range);
       }
       block_u[nsc - block_start] = u;
       ts.index[nsc] = i;
@@ -1051,14 +1055,14 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
         ts.phase_rad[i] = s.phase_rad;
         ts.phase_phasor[i] = std::polar(1.0, s.phase_rad);
       }
-      // amplitude_counts(rcs, range) written out (the same operations in the same order; the
-      // out-of-line call spilled the loop's registers), times the Swerling gain and exp(j phase).
+      // amplitude_counts(rcs, range) written out (the out-of-line call spilled the loop's
+      // registers; the same value to rounding), times the Swerling gain and exp(j phase).
       const double r2 = range * range;
-      const double amplitude = std::sqrt(gain_factor_ * s.rcs_m2 / (r2 * r2) * counts2_per_watt_);
+      const double amplitude = std::sqrt(gain_counts2 * s.rcs_m2) / r2;
       ts.gain[nsc] = amplitude * gains_[i] * ts.phase_phasor[i];
       // Beat step w = exp(j 2 pi S tau / fs) = W_range * exp(-j 2 pi S (p.u) / (c fs)): one table
       // phasor for the range part, a short series for the (tiny) antenna part.
-      ts.beat_cycles[nsc] = slope_hz_per_s_ * 2.0 * beat_range / c_fs;
+      ts.beat_cycles[nsc] = beat_cycles_per_m * beat_range;
       ++nsc;
     }
     for (std::size_t b = block_start; b < nsc; ++b) {
