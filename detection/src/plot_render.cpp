@@ -1,16 +1,13 @@
-// The OpenCV half of the heat-map PNGs (plots.hpp): drawing (Hershey text, anti-aliased markers,
-// viridis colour map) into a canvas, encoded by drn::image as a palette PNG.
+// The drawing half of the heat-map PNGs (plots.hpp), with drn::image's rasteriser (no OpenCV), encoded
+// by drn::image as a palette PNG.
 //
-// Palette: the map and the colour bar use kMapLevels = 240 evenly spaced entries of OpenCV's 256-entry
-// viridis map (0.25 dB per level over a 60 dB range instead of 0.24 dB: no visible difference), and
-// the annotations, drawn black on white, 16 greys. The canvas is drawn in palette indices (one byte
-// per pixel: a third of the memory to touch, fill and deflate of a B,G,R canvas): map and bar are
-// their levels; black is index kMapLevels and white 255, so that OpenCV's anti-aliasing of text on
-// white blends between the two and lands on the grey ramp in between (16-level anti-aliasing). The
-// detection rings, anti-aliased over the map, are drawn in B,G,R on a small patch around each ring
-// and mapped back to the nearest palette colour. Built as a module that libdrn_detection
-// loads on the first plot (plots.cpp), so that programs which never plot do not load OpenCV's
-// libraries (~20 ms of every `drn` start on the development machine).
+// Palette: the map and the colour bar use kMapLevels = 240 evenly spaced entries of the 256-entry
+// viridis map (0.25 dB per level over a 60 dB range instead of 0.24 dB: no visible difference), the
+// annotations 16 greys from black (index kMapLevels) to white (255). The canvas is drawn in palette
+// indices (one byte per pixel: a third of the memory to touch, fill and deflate of an R,G,B canvas):
+// the map and the bar are their levels, the frame, ticks and text black on white (the bitmap font
+// and the axis-aligned lines need no anti-aliasing). The detection rings, anti-aliased over the map,
+// are drawn in R,G,B on a small patch around each ring and mapped back to the nearest palette colour.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,17 +16,18 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include "drn/data/errors.hpp"
 #include "drn/detection/plots.hpp"
 #include "drn/image/png.hpp"
+#include "drn/image/raster.hpp"
 #include "plot_render.hpp"
 
 namespace drn {
 
 namespace {
+
+using image::IndexImage;
+using image::Rgb;
 
 std::string tick_text(double v, double step) {
   char buf[32];
@@ -38,65 +36,70 @@ std::string tick_text(double v, double step) {
   return buf;
 }
 
-constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+// Font scale of all text: 14-pixel capitals on a 1005 x 735 plot; the title is bold.
+constexpr int kTextScale = 2;
 
 // Palette of every plot (see the top of this file): entries 0..kMapLevels-1 the map levels (viridis),
 // then kGreys greys from black to white.
 constexpr int kMapLevels = detail::kHeatmapLevels, kGreys = 256 - kMapLevels;
-// Ink and paper of the index canvas (a one-channel cv::Scalar is the index).
-const cv::Scalar kBlack(kMapLevels), kWhite(255);
-const cv::Scalar kBlackBgr(0, 0, 0), kWhiteBgr(255, 255, 255);
-struct Palette {
-  cv::Mat level_bgr;  // 256 x 1 CV_8UC3: palette index -> B,G,R
-  std::vector<image::PaletteColor> colors;
-};
-const Palette& palette() {
-  static const Palette p = [] {
-    Palette q;
-    cv::Mat ramp(256, 1, CV_8UC1), viridis;
-    for (int i = 0; i < 256; ++i) ramp.at<uchar>(i, 0) = static_cast<uchar>(i);
-    cv::applyColorMap(ramp, viridis, cv::COLORMAP_VIRIDIS);
-    q.level_bgr = cv::Mat(256, 1, CV_8UC3, cv::Scalar(0, 0, 0));
+constexpr std::uint8_t kBlack = kMapLevels, kWhite = 255;
+static_assert(kGreys >= 2, "black and white need two palette entries");
+
+const std::vector<image::PaletteColor>& palette() {
+  static const std::vector<image::PaletteColor> p = [] {
+    std::vector<image::PaletteColor> q;
     for (int l = 0; l < kMapLevels; ++l) {
-      const cv::Vec3b c = viridis.at<cv::Vec3b>(detail::heatmap_level_viridis_entry(l), 0);
-      q.level_bgr.at<cv::Vec3b>(l, 0) = c;
-      q.colors.push_back({c[2], c[1], c[0]});
+      const Rgb c = image::viridis(detail::heatmap_level_viridis_entry(l));
+      q.push_back({c.r, c.g, c.b});
     }
     for (int gi = 0; gi < kGreys; ++gi) {
       const auto g = static_cast<std::uint8_t>(std::lround(255.0 * gi / (kGreys - 1)));
-      q.colors.push_back({g, g, g});
-      q.level_bgr.at<cv::Vec3b>(kMapLevels + gi, 0) = cv::Vec3b(g, g, g);
+      q.push_back({g, g, g});
     }
     return q;
   }();
   return p;
 }
 
-// Palette indices (CV_8UC1) -> their colours (CV_8UC3).
-void colour_levels(const cv::Mat& levels, const Palette& pal, cv::Mat& bgr) {
-  bgr.create(levels.rows, levels.cols, CV_8UC3);
-  for (int r = 0; r < levels.rows; ++r) {
-    const uchar* src = levels.ptr<uchar>(r);
-    cv::Vec3b* dst = bgr.ptr<cv::Vec3b>(r);
-    for (int c = 0; c < levels.cols; ++c) dst[c] = pal.level_bgr.at<cv::Vec3b>(src[c], 0);
-  }
+// Baseline of a text whose capitals are centred on row cy.
+int baseline_centred(int cy, const image::TextSize& s) { return cy + s.ascent / 2; }
+
+void text_centred(IndexImage& img, const std::string& s, int cx, int cy, bool bold = false) {
+  const image::TextSize sz = image::measure_text(s, kTextScale, bold);
+  image::draw_text(img, s, cx - sz.width / 2, baseline_centred(cy, sz), kTextScale, kBlack, bold);
 }
 
-void text_centered(cv::Mat& img, const std::string& s, cv::Point centre, double scale, int thickness = 1) {
-  int base = 0;
-  const cv::Size sz = cv::getTextSize(s, kFont, scale, thickness, &base);
-  cv::putText(img, s, {centre.x - sz.width / 2, centre.y + sz.height / 2}, kFont, scale, kBlack, thickness, cv::LINE_AA);
+// Text reading bottom to top, centred on (cx, cy): drawn on a strip, turned a quarter counter-clockwise.
+void text_vertical(IndexImage& img, const std::string& s, int cx, int cy) {
+  const image::TextSize sz = image::measure_text(s, kTextScale);
+  IndexImage strip(sz.width + 6, sz.ascent + sz.descent + 6, kWhite);
+  image::draw_text(strip, s, 3, 3 + sz.ascent, kTextScale, kBlack);
+  const IndexImage turned = image::rotate_90_ccw(strip);
+  image::blit(img, turned, cx - turned.width() / 2, cy - turned.height() / 2);
 }
 
-void text_vertical(cv::Mat& img, const std::string& s, cv::Point centre, double scale) {
-  int base = 0;
-  const cv::Size sz = cv::getTextSize(s, kFont, scale, 1, &base);
-  cv::Mat strip(sz.height + base + 6, sz.width + 6, CV_8UC1, kWhite);
-  cv::putText(strip, s, {3, sz.height + 3}, kFont, scale, kBlack, 1, cv::LINE_AA);
-  cv::Mat rotated;
-  cv::rotate(strip, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
-  const cv::Rect roi(centre.x - rotated.cols / 2, centre.y - rotated.rows / 2, rotated.cols, rotated.rows);
-  if (roi.x >= 0 && roi.y >= 0 && roi.x + roi.width <= img.cols && roi.y + roi.height <= img.rows) rotated.copyTo(img(roi));
+// A detection ring (radius 9 px, black 5 px wide with a white 1.5 px core: as bold as OpenCV's
+// 3-px anti-aliased ring with a 1-px core looked) centred on pixel (x, y):
+// drawn on the patch's colours, anti-aliased, mapped back to the nearest palette colours.
+void draw_marker(IndexImage& canvas, int x, int y) {
+  constexpr int kHalf = 14;  // radius 9 + 2.5 + 1 px of anti-aliasing < 14
+  const std::vector<image::PaletteColor>& pal = palette();
+  const int x0 = std::max(0, x - kHalf), y0 = std::max(0, y - kHalf);
+  const int x1 = std::min(canvas.width() - 1, x + kHalf), y1 = std::min(canvas.height() - 1, y + kHalf);
+  image::RgbImage patch(x1 - x0 + 1, y1 - y0 + 1);
+  for (int r = 0; r < patch.height(); ++r)
+    for (int c = 0; c < patch.width(); ++c) {
+      const image::PaletteColor& p = pal[canvas.at(x0 + c, y0 + r)];
+      patch.at(c, r) = {p.r, p.g, p.b};
+    }
+  const image::PointF centre{static_cast<double>(x - x0), static_cast<double>(y - y0)};
+  image::draw_circle(patch, centre, 9.0, {0, 0, 0}, 5.0);
+  image::draw_circle(patch, centre, 9.0, {255, 255, 255}, 1.5);
+  std::vector<std::uint8_t> idx;
+  (void)image::palettize_rgb(patch.bytes(), patch.width(), patch.height(), patch.row_bytes(), pal, idx);
+  for (int r = 0; r < patch.height(); ++r)
+    std::copy_n(idx.data() + static_cast<std::size_t>(r) * static_cast<std::size_t>(patch.width()), patch.width(),
+                canvas.row(y0 + r) + x0);
 }
 
 }  // namespace
@@ -105,9 +108,9 @@ void render_heatmap_png(const std::filesystem::path& path, std::span<const float
                         std::size_t cols, const HeatmapAxes& axes, std::span<const PlotMarker> markers) {
   const int left = 95, right = 150, top = 60, bottom = 75;
   const int plot_w = 760, plot_h = 600;
-  cv::Mat canvas(top + plot_h + bottom, left + plot_w + right, CV_8UC1, kWhite);  // palette indices
+  IndexImage canvas(left + plot_w + right, top + plot_h + bottom, kWhite);  // palette indices
 
-  // Colour scale: [max - DR, max] dB -> 0..255 -> viridis.
+  // Colour scale: [max - DR, max] dB -> 0..kMapLevels-1 -> viridis.
   float vmax = -1e30f;
   for (float v : values_db) if (std::isfinite(v)) vmax = std::max(vmax, v);
   if (vmax < -1e29f) vmax = 0.0f;
@@ -118,88 +121,81 @@ void render_heatmap_png(const std::filesystem::path& path, std::span<const float
   const double floor_db = sorted[sorted.size() / 10];
   double vmin = vmax - axes.dynamic_range_db;
   if (std::isfinite(floor_db) && floor_db > vmin && floor_db < vmax - 10.0) vmin = floor_db;
-  const Palette& pal = palette();
-  cv::Mat grey(static_cast<int>(rows), static_cast<int>(cols), CV_8UC1);
+  IndexImage levels(static_cast<int>(cols), static_cast<int>(rows));
   for (std::size_t r = 0; r < rows; ++r) {
     // image row 0 is the top: data row rows-1
-    uchar* dst = grey.ptr<uchar>(static_cast<int>(rows - 1 - r));
+    std::uint8_t* dst = levels.row(static_cast<int>(rows - 1 - r));
     for (std::size_t c = 0; c < cols; ++c) {
       const double v = values_db[r * cols + c];
       const double t = std::isfinite(v) ? std::clamp((v - vmin) / (vmax - vmin), 0.0, 1.0) : 0.0;
-      dst[c] = static_cast<uchar>(std::lround((kMapLevels - 1) * t));
+      dst[c] = static_cast<std::uint8_t>(std::lround((kMapLevels - 1) * t));
     }
   }
-  cv::Mat scaled;
-  cv::resize(grey, scaled, {plot_w, plot_h}, 0, 0, cv::INTER_NEAREST);
-  scaled.copyTo(canvas(cv::Rect(left, top, plot_w, plot_h)));
+  image::blit(canvas, image::resize_nearest(levels, plot_w, plot_h), left, top);
 
   auto px = [&](double x) { return left + static_cast<int>(std::lround((x - axes.x_min) / (axes.x_max - axes.x_min) * plot_w)); };
   auto py = [&](double y) { return top + plot_h - static_cast<int>(std::lround((y - axes.y_min) / (axes.y_max - axes.y_min) * plot_h)); };
 
   for (const PlotMarker& m : markers) {
-    const cv::Point p(px(m.x), py(m.y));
-    if (p.x < left || p.x > left + plot_w || p.y < top || p.y > top + plot_h) continue;
-    // radius 9, 3 px thick, 1 px of anti-aliasing: within 12 px of the centre; the patch has 14.
-    const cv::Rect box = cv::Rect(p.x - 14, p.y - 14, 29, 29) & cv::Rect(0, 0, canvas.cols, canvas.rows);
-    cv::Mat patch;
-    colour_levels(canvas(box), pal, patch);
-    cv::circle(patch, p - box.tl(), 9, kBlackBgr, 3, cv::LINE_AA);
-    cv::circle(patch, p - box.tl(), 9, kWhiteBgr, 1, cv::LINE_AA);
-    std::vector<std::uint8_t> idx;
-    (void)image::palettize_bgr(patch.data, patch.cols, patch.rows, patch.step, pal.colors, idx);
-    cv::Mat(patch.rows, patch.cols, CV_8UC1, idx.data()).copyTo(canvas(box));
+    const int x = px(m.x), y = py(m.y);
+    if (x < left || x > left + plot_w || y < top || y > top + plot_h) continue;
+    draw_marker(canvas, x, y);
   }
-  cv::rectangle(canvas, cv::Rect(left, top, plot_w, plot_h), kBlack, 1);
+  image::draw_rect(canvas, {left, top, plot_w, plot_h}, kBlack);
 
-  // Axes: ticks and labels.
+  // Axes: ticks (7 px) and labels.
+  const int tick_h = image::measure_text("0", kTextScale).ascent;
   const auto xt = detail::nice_ticks_impl(axes.x_min, axes.x_max, 8);
   const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
   for (double t : xt) {
     const int x = px(t);
-    cv::line(canvas, {x, top + plot_h}, {x, top + plot_h + 6}, kBlack, 1);
-    text_centered(canvas, tick_text(t, xstep), {x, top + plot_h + 18}, 0.45);
+    image::fill_rect(canvas, {x, top + plot_h, 1, 7}, kBlack);
+    text_centred(canvas, tick_text(t, xstep), x, top + plot_h + 12 + tick_h / 2);
   }
   const auto yt = detail::nice_ticks_impl(axes.y_min, axes.y_max, 8);
   const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
   for (double t : yt) {
     const int y = py(t);
-    cv::line(canvas, {left - 6, y}, {left, y}, kBlack, 1);
+    image::fill_rect(canvas, {left - 6, y, 7, 1}, kBlack);
     const std::string s = tick_text(t, ystep);
-    int base = 0;
-    const cv::Size sz = cv::getTextSize(s, kFont, 0.45, 1, &base);
-    cv::putText(canvas, s, {left - 10 - sz.width, y + sz.height / 2}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
+    const image::TextSize sz = image::measure_text(s, kTextScale);
+    image::draw_text(canvas, s, left - 10 - sz.width, baseline_centred(y, sz), kTextScale, kBlack);
   }
-  text_centered(canvas, axes.x_label, {left + plot_w / 2, top + plot_h + 50}, 0.6);
-  text_vertical(canvas, axes.y_label, {28, top + plot_h / 2}, 0.6);
-  text_centered(canvas, axes.title, {left + plot_w / 2, 28}, 0.7, 2);
+  text_centred(canvas, axes.x_label, left + plot_w / 2, top + plot_h + 52);
+  text_vertical(canvas, axes.y_label, 24, top + plot_h / 2);
+  text_centred(canvas, axes.title, left + plot_w / 2, 30, true);
 
-  // Colour bar.
+  // Colour bar: top to bottom the levels from the highest to the lowest, nearest-neighbour stretched
+  // (240 levels over 600 rows, every row a palette colour).
   const int cb_x = left + plot_w + 30, cb_w = 22;
-  cv::Mat ramp(kMapLevels, 1, CV_8UC1);
-  for (int i = 0; i < kMapLevels; ++i) ramp.at<uchar>(i, 0) = static_cast<uchar>(kMapLevels - 1 - i);
-  cv::Mat ramp_s;
-  // Nearest, not linear: 240 levels over 600 rows, every row a palette colour.
-  cv::resize(ramp, ramp_s, {cb_w, plot_h}, 0, 0, cv::INTER_NEAREST);
-  ramp_s.copyTo(canvas(cv::Rect(cb_x, top, cb_w, plot_h)));
-  cv::rectangle(canvas, cv::Rect(cb_x, top, cb_w, plot_h), kBlack, 1);
+  IndexImage ramp(1, kMapLevels);
+  for (int i = 0; i < kMapLevels; ++i) ramp.at(0, i) = static_cast<std::uint8_t>(kMapLevels - 1 - i);
+  image::blit(canvas, image::resize_nearest(ramp, cb_w, plot_h), cb_x, top);
+  image::draw_rect(canvas, {cb_x, top, cb_w, plot_h}, kBlack);
   const auto ct = detail::nice_ticks_impl(vmin, vmax, 6);
   const double cstep = ct.size() > 1 ? ct[1] - ct[0] : 1.0;
+  int widest = 0;
   for (double t : ct) {
     const int y = top + plot_h - static_cast<int>(std::lround((t - vmin) / (vmax - vmin) * plot_h));
-    cv::line(canvas, {cb_x + cb_w, y}, {cb_x + cb_w + 5, y}, kBlack, 1);
-    cv::putText(canvas, tick_text(t, cstep), {cb_x + cb_w + 8, y + 5}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
+    image::fill_rect(canvas, {cb_x + cb_w, y, 6, 1}, kBlack);
+    const std::string s = tick_text(t, cstep);
+    const image::TextSize sz = image::measure_text(s, kTextScale);
+    widest = std::max(widest, sz.width);
+    image::draw_text(canvas, s, cb_x + cb_w + 9, baseline_centred(y, sz), kTextScale, kBlack);
   }
-  text_vertical(canvas, axes.colorbar_label, {cb_x + cb_w + 85, top + plot_h / 2}, 0.55);
+  // The bar's label right of its widest tick label (and inside the canvas).
+  const int label_h = image::measure_text("0", kTextScale).ascent + image::measure_text("0", kTextScale).descent + 6;
+  text_vertical(canvas, axes.colorbar_label,
+                std::min(cb_x + cb_w + 9 + widest + 8 + label_h / 2, canvas.width() - label_h / 2 - 1), top + plot_h / 2);
 
-  const std::vector<std::uint8_t> png = image::encode_png_indexed(canvas.data, canvas.cols, canvas.rows, canvas.step, pal.colors);
+  const std::vector<std::uint8_t> png =
+      image::encode_png_indexed(canvas.bytes(), canvas.width(), canvas.height(), canvas.row_bytes(), palette());
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) throw InputError("cannot write " + path.string());
   const bool ok = std::fwrite(png.data(), 1, png.size(), f) == png.size();
   if (std::fclose(f) != 0 || !ok) throw InputError("cannot write " + path.string());
 }
 
-}  // namespace drn
+void prepare_heatmap_palette() { (void)palette(); }
 
-#ifndef DRN_PLOT_RENDER_LINKED
-extern "C" drn::detail::HeatmapRenderer drn_plot_render_entry() { return &drn::render_heatmap_png; }
-#endif
+}  // namespace drn

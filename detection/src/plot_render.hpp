@@ -1,6 +1,5 @@
 #pragma once
-// Internal: the OpenCV renderer behind write_heatmap_png (plot_render.cpp), reached through a
-// function pointer so that it can live in a module loaded on first use (plots.cpp).
+// Internal: the renderer behind write_heatmap_png (plot_render.cpp) and the helpers its tests share.
 #include <cstddef>
 #include <algorithm>
 #include <cmath>
@@ -12,11 +11,7 @@
 
 namespace drn {
 namespace detail {
-using HeatmapRenderer = void (*)(const std::filesystem::path& path, std::span<const float> values_db,
-                                 std::size_t rows, std::size_t cols, const HeatmapAxes& axes,
-                                 std::span<const PlotMarker> markers);
-
-/// nice_ticks (plots.hpp); inline here so that the renderer module needs nothing of libdrn_detection.
+/// nice_ticks (plots.hpp).
 inline std::vector<double> nice_ticks_impl(double lo, double hi, int target) {
   std::vector<double> ticks;
   if (!(hi > lo)) return ticks;
@@ -43,5 +38,7 @@ inline int heatmap_level_viridis_entry(int level) {
 /// Draws and writes the PNG; arguments already validated by write_heatmap_png.
 void render_heatmap_png(const std::filesystem::path& path, std::span<const float> values_db, std::size_t rows,
                         std::size_t cols, const HeatmapAxes& axes, std::span<const PlotMarker> markers);
+/// Builds the palette (viridis levels and greys) now, once per process.
+void prepare_heatmap_palette();
 
 }  // namespace drn

@@ -113,10 +113,13 @@ std::vector<std::uint8_t> encode_png_indexed(const std::uint8_t* indices, int wi
       });
 }
 
-std::size_t palettize_bgr(const std::uint8_t* bgr, int width, int height, std::size_t row_stride_bytes,
-                          std::span<const PaletteColor> palette, std::vector<std::uint8_t>& indices) {
+namespace {
+
+// palettize_bgr and palettize_rgb: red at byte red_at of a pixel, blue at 2 - red_at.
+std::size_t palettize(const std::uint8_t* pixels, int width, int height, std::size_t row_stride_bytes,
+                      std::span<const PaletteColor> palette, std::vector<std::uint8_t>& indices, int red_at) {
   const std::size_t w = static_cast<std::size_t>(width > 0 ? width : 0);
-  check_image(bgr, width, height, 3 * w, row_stride_bytes, "palette mapping");
+  check_image(pixels, width, height, 3 * w, row_stride_bytes, "palette mapping");
   check_palette(palette, "palette mapping");
   auto key_of = [](std::uint32_t r, std::uint32_t g, std::uint32_t b) { return (r << 16) | (g << 8) | b; };
   auto nearest = [&](std::uint32_t key) {
@@ -164,10 +167,10 @@ std::size_t palettize_bgr(const std::uint8_t* bgr, int width, int height, std::s
   std::uint8_t last_index = 0;
   bool last_exact = true;
   for (int r = 0; r < height; ++r) {
-    const std::uint8_t* src = bgr + static_cast<std::size_t>(r) * row_stride_bytes;
+    const std::uint8_t* src = pixels + static_cast<std::size_t>(r) * row_stride_bytes;
     std::uint8_t* dst = indices.data() + static_cast<std::size_t>(r) * w;
     for (std::size_t c = 0; c < w; ++c, src += 3) {
-      const std::uint32_t key = key_of(src[2], src[1], src[0]);
+      const std::uint32_t key = key_of(src[red_at], src[1], src[2 - red_at]);
       if (key != last_key) {  // plots are runs of one colour: most pixels stop here
         const Slot& s = lookup(key);
         last_key = key;
@@ -181,8 +184,22 @@ std::size_t palettize_bgr(const std::uint8_t* bgr, int width, int height, std::s
   return inexact;
 }
 
-std::vector<std::uint8_t> encode_png(const std::uint8_t* pixels, int width, int height, int channels,
-                                     std::size_t row_stride_bytes) {
+}  // namespace
+
+std::size_t palettize_bgr(const std::uint8_t* bgr, int width, int height, std::size_t row_stride_bytes,
+                          std::span<const PaletteColor> palette, std::vector<std::uint8_t>& indices) {
+  return palettize(bgr, width, height, row_stride_bytes, palette, indices, 2);
+}
+
+std::size_t palettize_rgb(const std::uint8_t* rgb, int width, int height, std::size_t row_stride_bytes,
+                          std::span<const PaletteColor> palette, std::vector<std::uint8_t>& indices) {
+  return palettize(rgb, width, height, row_stride_bytes, palette, indices, 0);
+}
+
+namespace {
+
+std::vector<std::uint8_t> encode_direct(const std::uint8_t* pixels, int width, int height, int channels,
+                                        std::size_t row_stride_bytes, bool bgr_order) {
   check_image(pixels, width, height, 0, row_stride_bytes, "PNG encoding");  // empty first; the stride once the row size is known
   int color_type = 0;
   switch (channels) {
@@ -206,9 +223,20 @@ std::vector<std::uint8_t> encode_png(const std::uint8_t* pixels, int width, int 
                      PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
       },
       [&](png_structp png) {
-        if (channels >= 3) png_set_bgr(png);  // OpenCV's order
+        if (channels >= 3 && bgr_order) png_set_bgr(png);  // OpenCV's order
         for (int r = 0; r < height; ++r) png_write_row(png, pixels + static_cast<std::size_t>(r) * row_stride_bytes);
       });
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> encode_png(const std::uint8_t* pixels, int width, int height, int channels,
+                                     std::size_t row_stride_bytes) {
+  return encode_direct(pixels, width, height, channels, row_stride_bytes, true);
+}
+
+std::vector<std::uint8_t> encode_png_rgb(const std::uint8_t* rgb, int width, int height, std::size_t row_stride_bytes) {
+  return encode_direct(rgb, width, height, 3, row_stride_bytes, false);
 }
 
 }  // namespace drn::image

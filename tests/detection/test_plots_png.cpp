@@ -1,8 +1,11 @@
 // write_heatmap_png writes a palette PNG (colour type 3) that an independent decoder (OpenCV
-// imgcodecs) shows as the viridis colour of every cell's value: the colour map is taken from OpenCV
-// here (cv::applyColorMap), the cell-to-pixel geometry from the documented plot layout.
+// imgcodecs) shows as the viridis colour of every cell's value: each pixel must be exactly
+// drn::image::viridis of the cell's level and within 1 per channel of OpenCV's viridis entry
+// (cv::applyColorMap, matplotlib's table); the cell-to-pixel geometry is the documented plot layout.
+// And `drn process` with its plots loads no OpenCV library (glibc's loader trace, LD_DEBUG=libs).
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,13 +13,18 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "detection_test_util.hpp"
+#include "drn/data/capture.hpp"
 #include "drn/detection/plots.hpp"
+#include "drn/image/raster.hpp"
 
 namespace drn {
 namespace {
@@ -27,10 +35,25 @@ namespace fs = std::filesystem;
 constexpr int kLeft = 95, kTop = 60, kPlotW = 760, kPlotH = 600;
 constexpr int kLevels = 240;  // map levels of the palette (plot_render.hpp, kHeatmapLevels)
 
+// The plot's colour of a viridis entry (drn's table), as OpenCV decodes it (B,G,R).
 cv::Vec3b viridis(int entry) {
-  cv::Mat ramp(1, 1, CV_8UC1, cv::Scalar(entry)), out;
-  cv::applyColorMap(ramp, out, cv::COLORMAP_VIRIDIS);
-  return out.at<cv::Vec3b>(0, 0);
+  const image::Rgb c = image::viridis(entry);
+  return {c.b, c.g, c.r};
+}
+
+// OpenCV's viridis entry (matplotlib's 8-bit table), B,G,R.
+cv::Vec3b opencv_viridis(int entry) {
+  static const cv::Mat table = [] {
+    cv::Mat ramp(256, 1, CV_8UC1), out;
+    for (int i = 0; i < 256; ++i) ramp.at<std::uint8_t>(i, 0) = static_cast<std::uint8_t>(i);
+    cv::applyColorMap(ramp, out, cv::COLORMAP_VIRIDIS);
+    return out;
+  }();
+  return table.at<cv::Vec3b>(entry, 0);
+}
+
+int channel_difference(cv::Vec3b a, cv::Vec3b b) {
+  return std::max({std::abs(a[0] - b[0]), std::abs(a[1] - b[1]), std::abs(a[2] - b[2])});
 }
 
 TEST(HeatmapPng, PaletteImageShowsTheColourMapOfEveryCell) {
@@ -63,6 +86,7 @@ TEST(HeatmapPng, PaletteImageShowsTheColourMapOfEveryCell) {
       const int x = kLeft + static_cast<int>(c) * kPlotW / static_cast<int>(cols) + 10;
       const int y = kTop + static_cast<int>(rows - 1 - r) * kPlotH / static_cast<int>(rows) + 10;  // row 0 at the bottom
       ASSERT_EQ(img.at<cv::Vec3b>(y, x), viridis(entry)) << "cell " << r << ", " << c << " (" << v[r * cols + c] << " dB)";
+      ASSERT_LE(channel_difference(img.at<cv::Vec3b>(y, x), opencv_viridis(entry)), 1) << "cell " << r << ", " << c;
     }
   // The colour bar (30 px right of the map, 22 px wide): top to bottom, the kLevels map colours from
   // the highest to the lowest, each a viridis entry, none missing.
@@ -81,6 +105,54 @@ TEST(HeatmapPng, PaletteImageShowsTheColourMapOfEveryCell) {
   }
   ASSERT_EQ(seen.size(), want.size());
   for (std::size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], want[i]) << "bar step " << i;
+}
+
+// `drn process` (with its two PNGs) under glibc's loader trace: every shared object it loads, at
+// start or by dlopen, is listed ("calling init: PATH"); none may be OpenCV's. The trace must list
+// libpng (the PNG encoder's library) and the PNGs must exist, or the check would prove nothing.
+TEST(HeatmapPng, DrnProcessLoadsNoOpenCVLibrary) {
+  const fs::path dir = fs::path(DRN_BINARY_DIR) / "test_plots_png_no_opencv";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path cfg = dir / "radar.cfg";
+  std::ofstream(cfg) << test::radar_cfg_text(64, 32, {0, 2, 1});
+  const RadarConfig radar = load_radar(cfg);
+  ChirpTrainSynthesizer synth(radar);
+  std::vector<test::PointTarget> targets = {{40, 1.5, 0.3, 0.1, 0}};
+  for (auto& t : targets) t.rcs_m2 = test::rcs_for_snr(synth, t.range_m, 0.0);
+  const Scene scene = test::point_scene(radar, targets);
+  {
+    auto writer = create_capture(dir / "capture.npy", radar);
+    FrameCube frame;
+    for (std::size_t i = 0; i < 2; ++i) {
+      synth.synthesize_frame(scene, i, 2, frame);
+      writer->write_frame(frame);
+    }
+    writer->commit();
+  }
+  const fs::path trace = dir / "ld_trace";
+  const std::string cmd = "LD_DEBUG=libs LD_DEBUG_OUTPUT=" + trace.string() + " " + std::string(DRN_BINARY_DIR) +
+                          "/apps/drn process " + (dir / "capture.npy").string() + " --radar " + cfg.string() +
+                          " --out " + (dir / "out").string() + " --fft-plan estimate --threads 1 > " +
+                          (dir / "stdout.txt").string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+  EXPECT_TRUE(fs::exists(dir / "out" / "range_doppler.png"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "range_azimuth.png"));
+  // LD_DEBUG_OUTPUT writes one file per process: trace.PID.
+  std::string log;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().rfind("ld_trace.", 0) == 0) {
+      std::ifstream f(e.path());
+      std::stringstream ss;
+      ss << f.rdbuf();
+      log += ss.str();
+    }
+  ASSERT_NE(log.find("calling init: "), std::string::npos) << "no loader trace: LD_DEBUG unsupported?";
+  ASSERT_NE(log.find("libpng"), std::string::npos) << "the trace does not list libpng, which drn loads";
+  std::istringstream lines(log);
+  for (std::string line; std::getline(lines, line);)
+    EXPECT_EQ(line.find("libopencv"), std::string::npos) << line;
 }
 
 }  // namespace

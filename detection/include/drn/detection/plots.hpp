@@ -1,8 +1,7 @@
 #pragma once
 // PNG heat maps for people: a colour-mapped dB image with labelled axes in physical units, a
-// title, a colour bar and detection markers. Drawn with OpenCV imgproc in a module
-// (libdrn_plot_render.so) that is loaded on the first plot, so that linking drn::detection does not
-// load OpenCV's libraries at every program start.
+// title, a colour bar and detection markers. Drawn with drn::image's own rasteriser (raster.hpp) and
+// PNG encoder: no OpenCV library is loaded to plot.
 #include <cstddef>
 #include <filesystem>
 #include <span>
@@ -26,13 +25,13 @@ struct PlotMarker {
 };
 
 /// Writes `values_db` (rows x cols, row-major) as a PNG. Throws InputError if the file cannot be
-/// written (naming the path), std::runtime_error if the renderer module cannot be loaded.
+/// written (naming the path) or the values are not rows x cols.
 /// Thread-safe (two plots may be written at once).
 void write_heatmap_png(const std::filesystem::path& path, std::span<const float> values_db, std::size_t rows,
                        std::size_t cols, const HeatmapAxes& axes, std::span<const PlotMarker> markers);
 
-/// Loads the renderer module now (thread-safe, once per process), e.g. on a background thread so that
-/// a later write_heatmap_png does not wait for OpenCV's libraries to load. Throws as write_heatmap_png.
+/// Prepares the plots' palette now (thread-safe, once per process; well under a millisecond). Kept
+/// from when the renderer was an OpenCV module loaded here; nothing is loaded any more.
 void preload_plot_renderer();
 
 /// "Nice" tick positions (1, 2, 5 x 10^k steps) covering [lo, hi], about `target` of them.

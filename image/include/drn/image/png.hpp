@@ -17,6 +17,10 @@ namespace drn::image {
 std::vector<std::uint8_t> encode_png(const std::uint8_t* pixels, int width, int height, int channels,
                                      std::size_t row_stride_bytes);
 
+/// Encodes `height` rows of `width` R,G,B pixels (3 bytes each, the layout of a drn::image::RgbImage)
+/// as a colour PNG; errors as encode_png.
+std::vector<std::uint8_t> encode_png_rgb(const std::uint8_t* rgb, int width, int height, std::size_t row_stride_bytes);
+
 struct PaletteColor {
   std::uint8_t r = 0, g = 0, b = 0;
   friend bool operator==(const PaletteColor&, const PaletteColor&) = default;
@@ -35,6 +39,10 @@ std::vector<std::uint8_t> encode_png_indexed(const std::uint8_t* indices, int wi
 /// contiguous). Returns how many pixels had no exact entry (0: the indexed PNG shows exactly the
 /// BGR image). Throws drn::InputError for an empty image or palette, > 256 colours, a short stride.
 std::size_t palettize_bgr(const std::uint8_t* bgr, int width, int height, std::size_t row_stride_bytes,
+                          std::span<const PaletteColor> palette, std::vector<std::uint8_t>& indices);
+
+/// palettize_bgr for R,G,B pixels (drn::image::RgbImage).
+std::size_t palettize_rgb(const std::uint8_t* rgb, int width, int height, std::size_t row_stride_bytes,
                           std::span<const PaletteColor> palette, std::vector<std::uint8_t>& indices);
 
 }  // namespace drn::image
