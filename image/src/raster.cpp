@@ -121,12 +121,15 @@ Image<Pixel> rotate_90_ccw(const Image<Pixel>& src) {
 
 TextSize measure_text(std::string_view text, int scale, bool bold) {
   check_scale(scale);
-  int glyphs = 0;
-  for_each_glyph(text, [&](const detail::Glyph&) { ++glyphs; });
+  int glyphs = 0, columns = 0;
+  for_each_glyph(text, [&](const detail::Glyph& g) {
+    ++glyphs;
+    columns += detail::glyph_span(g).columns;
+  });
   TextSize s;
   s.ascent = detail::kCapRows * scale;
   s.descent = (detail::kGlyphRows - detail::kCapRows) * scale;
-  if (glyphs > 0) s.width = ((glyphs - 1) * detail::kAdvanceColumns + detail::kGlyphColumns) * scale + (bold ? 1 : 0);
+  if (glyphs > 0) s.width = (columns + (glyphs - 1) * detail::kGapColumns) * scale + (bold ? 1 : 0);
   return s;
 }
 
@@ -134,15 +137,16 @@ template <class Pixel>
 void draw_text(Image<Pixel>& img, std::string_view text, int x, int baseline_y, int scale, Pixel ink, bool bold) {
   check_scale(scale);
   const int top = baseline_y - detail::kCapRows * scale;
-  int cell_x = x;
+  int cell_x = x;  // left edge of the next glyph's first ink column
   for_each_glyph(text, [&](const detail::Glyph& g) {
+    const detail::GlyphSpan span = detail::glyph_span(g);
     for (int r = 0; r < detail::kGlyphRows; ++r) {
       for (int c = 0; c < detail::kGlyphColumns; ++c) {
         if ((g[static_cast<std::size_t>(r)] >> (detail::kGlyphColumns - 1 - c) & 1u) == 0) continue;
-        fill_rect(img, {cell_x + c * scale, top + r * scale, scale + (bold ? 1 : 0), scale}, ink);
+        fill_rect(img, {cell_x + (c - span.first_column) * scale, top + r * scale, scale + (bold ? 1 : 0), scale}, ink);
       }
     }
-    cell_x += detail::kAdvanceColumns * scale;
+    cell_x += (span.columns + detail::kGapColumns) * scale;
   });
 }
 

@@ -183,8 +183,8 @@ Box ink_box(const IndexImage& img, std::uint8_t paper) {
 }
 
 TEST(Font, InkFillsExactlyTheMeasuredBox) {
-  // Texts whose ink reaches the left and right edge of their cells, a capital's top and a descender's
-  // bottom (H: columns 0 and 4, row 0; g, y: row 8).
+  // Texts whose ink reaches a capital's top and a descender's bottom (H: row 0; g, y: row 8); with
+  // proportional spacing every glyph's ink starts and ends at its measured edges.
   for (const char* text : {"Hg", "Range (m) y", "-40.5 dB |g"}) {
     for (int scale : {1, 2, 3}) {
       for (bool bold : {false, true}) {
@@ -211,23 +211,26 @@ TEST(Font, EveryPrintableCharacterHasItsOwnGlyphInsideItsCell) {
   for (int c = 33; c <= 126; ++c) {
     const std::string s(1, static_cast<char>(c));
     const TextSize sz = measure_text(s, 1);
-    ASSERT_EQ(sz.width, 5);
+    ASSERT_LE(sz.width, 5);
     IndexImage img(9, 13, 0);
     draw_text(img, s, 2, 2 + sz.ascent, 1, std::uint8_t{1});
     const Box b = ink_box(img, 0);
     ASSERT_GE(b.x1, 0) << "no ink for '" << s << "'";
-    EXPECT_GE(b.x0, 2) << s;
-    EXPECT_LE(b.x1, 6) << s;
+    EXPECT_EQ(b.x0, 2) << s;  // proportional: the ink starts at x and is as wide as measured
+    EXPECT_EQ(b.x1, 2 + sz.width - 1) << s;
     EXPECT_GE(b.y0, 2) << s;
     EXPECT_LE(b.y1, 2 + 9 - 1) << s;
     std::vector<std::uint8_t> px(img.data(), img.data() + 9 * 13);
     EXPECT_TRUE(shapes.insert(px).second) << "'" << s << "' looks like an earlier character";
   }
-  // A space draws nothing; one UTF-8 code point (2 bytes) is one glyph.
+  // A space draws nothing and is 3 columns wide; glyphs are 1 column apart; one UTF-8 code point
+  // (2 bytes) is one glyph (a full-width box, as wide as H).
   IndexImage img(20, 20, 0);
   draw_text(img, " ", 2, 12, 1, std::uint8_t{1});
   EXPECT_EQ(ink_box(img, 0).x1, -1);
-  EXPECT_EQ(measure_text("\xc2\xb0" "C", 1).width, measure_text("xC", 1).width);
+  EXPECT_EQ(measure_text(" ", 3).width, 9);
+  EXPECT_EQ(measure_text("H H", 1).width, 5 + 1 + 3 + 1 + 5);
+  EXPECT_EQ(measure_text("\xc2\xb0" "C", 1).width, measure_text("HC", 1).width);
 }
 
 IndexImage random_index_image(int w, int h, std::uint32_t seed) {

@@ -77,19 +77,20 @@ template <class Pixel> Image<Pixel> rotate_90_ccw(const Image<Pixel>& src);
 
 // ---- text: the built-in font ---------------------------------------------------------------------
 // ASCII 32..126 in a 5 x 7 cell (capitals and digits 7 rows high, lower case 5, descenders 2 rows
-// below the baseline), advancing 6 columns per character; every font pixel is drawn as a
-// scale x scale block, `bold` adds a copy one pixel to the right. Other bytes: each UTF-8 code point
+// below the baseline), set proportionally: each glyph as wide as its ink (a space 3 columns), one
+// blank column between glyphs. Every font pixel is drawn as a scale x scale block; `bold` adds a copy
+// one pixel to the right. Other bytes: each UTF-8 code point
 // is drawn as a hollow box. No anti-aliasing: at integer scales the glyphs are exact pixel blocks.
 
 struct TextSize {
-  int width = 0;    ///< from the left edge of the first glyph's cell to the last ink column (pixels)
+  int width = 0;    ///< from the first glyph's first ink column to the last glyph's last (pixels)
   int ascent = 0;   ///< baseline to the top of a capital (pixels): 7 * scale
   int descent = 0;  ///< baseline to the bottom of a descender (pixels): 2 * scale
 };
 
 /// Size of `text` drawn at `scale` (>= 1; InputError otherwise). An empty text is 0 wide.
 TextSize measure_text(std::string_view text, int scale, bool bold = false);
-/// Draws `text` with the left edge of its first cell at x and its baseline on row baseline_y - 1
+/// Draws `text` with the first ink column at x and its baseline on row baseline_y - 1
 /// (a capital's bottom row is baseline_y - 1, a descender's last row baseline_y + descent - 1): the
 /// ink lies in x .. x + width - 1, baseline_y - ascent .. baseline_y + descent - 1.
 template <class Pixel>
