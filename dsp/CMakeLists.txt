@@ -16,3 +16,5 @@ drn_add_library(dsp
 # synthesizer: sqrt without errno vectorises (sqrtps); complex products without the NaN/Inf recovery branch;
 # no FMA contraction, so that the AVX-512/AVX2 kernel clones stay bit-identical to the baseline-ISA ones.
 set_source_files_properties(src/synthesizer.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fcx-limited-range;-ffp-contract=off")
+# range-Doppler kernels: no FMA contraction, so that the AVX-512 clones give the bits of the baseline-ISA code.
+set_source_files_properties(src/range_doppler_processor.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -415,101 +415,67 @@ void CfarDetector::detect(const RangeDopplerPower& map, std::vector<CfarHit>& hi
 }
 
 namespace {
+namespace portable {
+#include "cfar_mean_kernels.inc"
+}  // namespace portable
+#if defined(__x86_64__) || defined(__i386__)
+#define DRN_CFAR_X86_CLONES 1
+#pragma GCC push_options
+#pragma GCC target("avx512f")
+namespace avx512 {
+#include "cfar_mean_kernels.inc"
+}  // namespace avx512
+#pragma GCC pop_options
+#endif
 
-// Circular prefix sums of N rows at once (N independent addition chains, so the adder's latency
-// is not paid once per cell): ext[j][0] = 0, then the running sum over columns D-wd .. D-1,
-// 0 .. D-1, 0 .. wd-1 of row j, in double. Each row's chain adds in the same order as a one-row
-// loop, so the sums are the same bits.
-template <int N>
-void circular_prefix(const float* const* rows, double* const* ext, int D, int wd) {
-  double acc[N];
-  for (int j = 0; j < N; ++j) {
-    acc[j] = 0.0;
-    ext[j][0] = 0.0;
-  }
-  int i = 1;
-  for (int c = D - wd; c < D; ++c, ++i)
-    for (int j = 0; j < N; ++j) ext[j][i] = acc[j] += rows[j][c];
-  for (int c = 0; c < D; ++c, ++i)
-    for (int j = 0; j < N; ++j) ext[j][i] = acc[j] += rows[j][c];
-  for (int c = 0; c < wd; ++c, ++i)
-    for (int j = 0; j < N; ++j) ext[j][i] = acc[j] += rows[j][c];
-}
+// The row kernels of detect_mean_kinds, for one instruction set.
+struct CfarMeanKernels {
+  const char* isa;
+  void (*prefix4)(const float* const*, double* const*, int, int);
+  void (*prefix1)(const float* const*, double* const*, int, int);
+  void (*row_windows)(const double*, double*, double*, int, int, int);
+  int (*ca_row)(const double*, const double*, const double*, const double*, const double*, const double*, double,
+                double, const float*, double*, double*, int);
+  int (*go_so_far_only)(const double*, const double*, const double*, const double*, const double*, int, int, double,
+                        double, double, const float*, double*, double*, int);
+  decltype(go_so_far_only) go_so_near_only, go_so_greatest, go_so_smallest;
+  void (*update_spans)(double*, double*, double*, double*, const double*, const double*, const double*,
+                       const double*, const double*, const double*, const double*, const double*, int);
+  void (*add_row)(double*, const double*, int);
+  void (*sub_row)(double*, const double*, int);
+};
+#define DRN_CFAR_KERNELS(ns, name)                                                                    \
+  CfarMeanKernels{name,                        ns::circular_prefix<4>,      ns::circular_prefix<1>,     \
+                  ns::row_windows,             ns::ca_row,                  ns::go_so_row<1, false>,    \
+                  ns::go_so_row<2, false>,     ns::go_so_row<0, true>,      ns::go_so_row<0, false>,    \
+                  ns::update_spans,            ns::add_row,                 ns::sub_row}
+const CfarMeanKernels kPortableMeanKernels = DRN_CFAR_KERNELS(portable, "baseline");
+#ifdef DRN_CFAR_X86_CLONES
+const CfarMeanKernels kAvx512MeanKernels = DRN_CFAR_KERNELS(avx512, "avx512f");
+#endif
+#undef DRN_CFAR_KERNELS
 
-// Horizontal window sums of one row from its prefix: outer [d-wd, d+wd], guard [d-gd, d+gd].
-void row_windows(const double* __restrict ext, double* __restrict ho, double* __restrict hg, int D, int wd, int gd) {
-  for (int d = 0; d < D; ++d) {
-    ho[d] = ext[d + 2 * wd + 1] - ext[d];
-    hg[d] = ext[d + wd + gd + 1] - ext[d + wd - gd];
-  }
-}
-
-// CA: training sum and threshold of every column of a row (separate function: the __restrict
-// parameters let the compiler vectorise it).
-// Returns the number of cells of the row above threshold (most rows have none: no scan then).
-int ca_row(const double* __restrict lo_o, const double* __restrict lo_g, const double* __restrict up_o,
-           const double* __restrict up_g, const double* __restrict ho, const double* __restrict hg, double alpha,
-           double inv_n, const float* __restrict p, double* __restrict total, double* __restrict thr, int D) {
-  int above = 0;
-  for (int d = 0; d < D; ++d) {
-    total[d] = (lo_o[d] - lo_g[d]) + (up_o[d] - up_g[d]) + (ho[d] - hg[d]);
-    thr[d] = alpha * (total[d] * inv_n);
-    above += static_cast<double>(p[d]) > thr[d];
-  }
-  return above;
-}
-
-// GO/SO: near and far half sums (the row's own wings from its prefix `ext`), training sum and
-// threshold; returns the number of cells above it. kMode 0: both halves (kGreatest: max, else
-// min), 1: far only, 2: near only.
-template <int kMode, bool kGreatest>
-int go_so_row(const double* __restrict lo_o, const double* __restrict lo_g, const double* __restrict up_o,
-               const double* __restrict up_g, const double* __restrict ext, int wd, int gd, double alpha,
-               double inv_near, double inv_far, const float* __restrict p, double* __restrict total,
-               double* __restrict thr, int D) {
-  int above = 0;
-  for (int d = 0; d < D; ++d) {
-    const double wl = wd > gd ? ext[d + wd - gd] - ext[d] : 0.0;                  // columns d-wd .. d-gd-1
-    const double wr = wd > gd ? ext[d + 2 * wd + 1] - ext[d + wd + gd + 1] : 0.0;  // columns d+gd+1 .. d+wd
-    const double near = lo_o[d] - lo_g[d] + wl;
-    const double far = up_o[d] - up_g[d] + wr;
-    total[d] = near + far;
-    const double a = near * inv_near, b = far * inv_far;
-    const double z = kMode == 1 ? b : (kMode == 2 ? a : (kGreatest ? std::max(a, b) : std::min(a, b)));
-    thr[d] = alpha * z;
-    above += static_cast<double>(p[d]) > thr[d];
-  }
-  return above;
-}
-
-// One range step of the four running sums when each span gains and loses one row:
-// near outer + ho_in - ho_out, near guard + hg_in - hg_out, far outer - ho_leave + ho_enter, far
-// guard - hg_leave + hg_enter (the order of the separate add_row/sub_row passes).
-void update_spans(double* __restrict lo_o, double* __restrict lo_g, double* __restrict up_o, double* __restrict up_g,
-                  const double* __restrict lo_o_in, const double* __restrict lo_o_out, const double* __restrict lo_g_in,
-                  const double* __restrict lo_g_out, const double* __restrict up_o_out, const double* __restrict up_o_in,
-                  const double* __restrict up_g_out, const double* __restrict up_g_in, int D) {
-  for (int d = 0; d < D; ++d) {
-    lo_o[d] = (lo_o[d] + lo_o_in[d]) - lo_o_out[d];
-    lo_g[d] = (lo_g[d] + lo_g_in[d]) - lo_g_out[d];
-    up_o[d] = (up_o[d] - up_o_out[d]) + up_o_in[d];
-    up_g[d] = (up_g[d] - up_g_out[d]) + up_g_in[d];
-  }
-}
-
-void add_row(double* __restrict acc, const double* __restrict h, int D) {
-  for (int d = 0; d < D; ++d) acc[d] += h[d];
-}
-void sub_row(double* __restrict acc, const double* __restrict h, int D) {
-  for (int d = 0; d < D; ++d) acc[d] -= h[d];
+const CfarMeanKernels& mean_kernels(CfarParams::Kernels choice) {
+#ifdef DRN_CFAR_X86_CLONES
+  if (choice == CfarParams::Kernels::kFastest && __builtin_cpu_supports("avx512f")) return kAvx512MeanKernels;
+#else
+  (void)choice;
+#endif
+  return kPortableMeanKernels;
 }
 
 }  // namespace
+
+const char* CfarDetector::kernel_isa() const {
+  return params_.kind == CfarKind::kOrderStatistic ? "baseline" : mean_kernels(params_.kernels).isa;
+}
+
 
 void CfarDetector::detect_mean_kinds(const RangeDopplerPower& map, std::vector<CfarHit>& hits) {
   const int R = static_cast<int>(range_bins_), D = static_cast<int>(doppler_bins_);
   const int gd = params_.guard_doppler, wd = params_.guard_doppler + params_.train_doppler;
   const CfarKind kind = params_.kind;
+  const CfarMeanKernels& k = mean_kernels(params_.kernels);
   // Prefix sums of each row over the columns -wd .. D-1+wd taken circularly (2 wd + 1 <= D, so
   // three runs cover it; no division per element). GO/SO keep every row's prefix for the row's own
   // Doppler wings; CA needs them only for the horizontal pass (4 rows of scratch).
@@ -523,16 +489,16 @@ void CfarDetector::detect_mean_kinds(const RangeDopplerPower& map, std::vector<C
   for (; r0 + 4 <= R; r0 += 4) {
     const float* rows[4] = {row_ptr(r0), row_ptr(r0 + 1), row_ptr(r0 + 2), row_ptr(r0 + 3)};
     double* ext[4] = {ext_of(r0), ext_of(r0 + 1), ext_of(r0 + 2), ext_of(r0 + 3)};
-    circular_prefix<4>(rows, ext, D, wd);
+    k.prefix4(rows, ext, D, wd);
     for (int j = 0; j < 4; ++j)
-      row_windows(ext[j], h_outer_.data() + static_cast<std::size_t>(r0 + j) * D,
+      k.row_windows(ext[j], h_outer_.data() + static_cast<std::size_t>(r0 + j) * D,
                   h_guard_.data() + static_cast<std::size_t>(r0 + j) * D, D, wd, gd);
   }
   for (; r0 < R; ++r0) {
     const float* rows[1] = {row_ptr(r0)};
     double* ext[1] = {ext_of(r0)};
-    circular_prefix<1>(rows, ext, D, wd);
-    row_windows(ext[0], h_outer_.data() + static_cast<std::size_t>(r0) * D,
+    k.prefix1(rows, ext, D, wd);
+    k.row_windows(ext[0], h_outer_.data() + static_cast<std::size_t>(r0) * D,
                 h_guard_.data() + static_cast<std::size_t>(r0) * D, D, wd, gd);
   }
 
@@ -546,8 +512,8 @@ void CfarDetector::detect_mean_kinds(const RangeDopplerPower& map, std::vector<C
   std::fill(up_outer_.begin(), up_outer_.end(), 0.0);
   std::fill(up_guard_.begin(), up_guard_.end(), 0.0);
   // Row 0: near spans empty; far spans [1, r_hi] and [1, g_hi].
-  for (int i = 1; i <= rows_[0].r_hi; ++i) add_row(up_o, h_row(h_outer_, i), D);
-  for (int i = 1; i <= rows_[0].g_hi; ++i) add_row(up_g, h_row(h_guard_, i), D);
+  for (int i = 1; i <= rows_[0].r_hi; ++i) k.add_row(up_o, h_row(h_outer_, i), D);
+  for (int i = 1; i <= rows_[0].g_hi; ++i) k.add_row(up_g, h_row(h_guard_, i), D);
 
   // Per row, the thresholds and training sums of all columns are computed first in loops without
   // branches (they vectorise), then one scan keeps the cells above threshold.
@@ -560,21 +526,21 @@ void CfarDetector::detect_mean_kinds(const RangeDopplerPower& map, std::vector<C
       // interior row: every span gains one row and loses one; the four updates of each
       // accumulator below in one pass, in the same order (same bits).
       const RowWindow& prev = rows_[r - 1];
-      update_spans(lo_o, lo_g, up_o, up_g, h_row(h_outer_, r - 1), h_row(h_outer_, prev.r_lo), h_row(h_guard_, r - 1),
+      k.update_spans(lo_o, lo_g, up_o, up_g, h_row(h_outer_, r - 1), h_row(h_outer_, prev.r_lo), h_row(h_guard_, r - 1),
                    h_row(h_guard_, prev.g_lo), h_row(h_outer_, r), h_row(h_outer_, w.r_hi), h_row(h_guard_, r),
                    h_row(h_guard_, w.g_hi), D);
     } else if (r > 0) {
       const RowWindow& prev = rows_[r - 1];
       // near spans [r_lo, r-1] and [g_lo, r-1]: row r-1 enters, rows below the new lower edge leave.
-      add_row(lo_o, h_row(h_outer_, r - 1), D);
-      add_row(lo_g, h_row(h_guard_, r - 1), D);
-      for (int i = prev.r_lo; i < w.r_lo; ++i) sub_row(lo_o, h_row(h_outer_, i), D);
-      for (int i = prev.g_lo; i < w.g_lo; ++i) sub_row(lo_g, h_row(h_guard_, i), D);
+      k.add_row(lo_o, h_row(h_outer_, r - 1), D);
+      k.add_row(lo_g, h_row(h_guard_, r - 1), D);
+      for (int i = prev.r_lo; i < w.r_lo; ++i) k.sub_row(lo_o, h_row(h_outer_, i), D);
+      for (int i = prev.g_lo; i < w.g_lo; ++i) k.sub_row(lo_g, h_row(h_guard_, i), D);
       // far spans [r+1, r_hi] and [r+1, g_hi]: row r leaves, rows up to the new upper edge enter.
-      sub_row(up_o, h_row(h_outer_, r), D);
-      sub_row(up_g, h_row(h_guard_, r), D);
-      for (int i = prev.r_hi + 1; i <= w.r_hi; ++i) add_row(up_o, h_row(h_outer_, i), D);
-      for (int i = prev.g_hi + 1; i <= w.g_hi; ++i) add_row(up_g, h_row(h_guard_, i), D);
+      k.sub_row(up_o, h_row(h_outer_, r), D);
+      k.sub_row(up_g, h_row(h_guard_, r), D);
+      for (int i = prev.r_hi + 1; i <= w.r_hi; ++i) k.add_row(up_o, h_row(h_outer_, i), D);
+      for (int i = prev.g_hi + 1; i <= w.g_hi; ++i) k.add_row(up_g, h_row(h_guard_, i), D);
     }
     const float* p = row_ptr(r);
     const double inv_n = 1.0 / w.n_train;
@@ -583,20 +549,20 @@ void CfarDetector::detect_mean_kinds(const RangeDopplerPower& map, std::vector<C
     if (kind == CfarKind::kCellAveraging) {
       // The row's own Doppler wings are the outer minus the guard window of the horizontal pass
       // (the same cells as the near + far wings; the sum is associated differently, ~1e-16 relative).
-      above = ca_row(lo_o, lo_g, up_o, up_g, h_row(h_outer_, r), h_row(h_guard_, r), alpha, inv_n, p, total, thr, D);
+      above = k.ca_row(lo_o, lo_g, up_o, up_g, h_row(h_outer_, r), h_row(h_guard_, r), alpha, inv_n, p, total, thr, D);
     } else {
       const double* ext = ext_of(r);
       const double inv_near = w.n_near > 0 ? 1.0 / w.n_near : 0.0;
       const double inv_far = w.n_far > 0 ? 1.0 / w.n_far : 0.0;
       const bool greatest = kind == CfarKind::kGreatestOf;
       if (w.n_near == 0)
-        above = go_so_row<1, false>(lo_o, lo_g, up_o, up_g, ext, wd, gd, alpha, inv_near, inv_far, p, total, thr, D);
+        above = k.go_so_far_only(lo_o, lo_g, up_o, up_g, ext, wd, gd, alpha, inv_near, inv_far, p, total, thr, D);
       else if (w.n_far == 0)
-        above = go_so_row<2, false>(lo_o, lo_g, up_o, up_g, ext, wd, gd, alpha, inv_near, inv_far, p, total, thr, D);
+        above = k.go_so_near_only(lo_o, lo_g, up_o, up_g, ext, wd, gd, alpha, inv_near, inv_far, p, total, thr, D);
       else if (greatest)
-        above = go_so_row<0, true>(lo_o, lo_g, up_o, up_g, ext, wd, gd, alpha, inv_near, inv_far, p, total, thr, D);
+        above = k.go_so_greatest(lo_o, lo_g, up_o, up_g, ext, wd, gd, alpha, inv_near, inv_far, p, total, thr, D);
       else
-        above = go_so_row<0, false>(lo_o, lo_g, up_o, up_g, ext, wd, gd, alpha, inv_near, inv_far, p, total, thr, D);
+        above = k.go_so_smallest(lo_o, lo_g, up_o, up_g, ext, wd, gd, alpha, inv_near, inv_far, p, total, thr, D);
     }
     for (int d = 0; above > 0 && d < D; ++d) {
       if (static_cast<double>(p[d]) > thr[d]) {

@@ -20,6 +20,13 @@
 // removal. The per-channel order with the dense m D[k] pass and no write prefetch was 1.0-1.05x
 // (no gain); adding the sparse D (3 bins for Hann) and the next tile's write prefetch gave the rest
 // (not measured apart).
+// The windowed copy, the transpose (8 x 8 complex values in registers) and the power sum have
+// AVX-512 clones chosen at run time (same bits as the baseline-ISA code, see "kernels" below):
+// BM_RangeDopplerClutter/awr1843 0.82-0.85x the time of the previous library, alternating runs,
+// contended. What is left (perf, BM_FrameClutter): FFTW ~58 % of the frame (at its floor: the same
+// plans in L1 with nothing around them cost as much; FFTW_PATIENT/EXHAUSTIVE found nothing faster
+// than MEASURE), the strided reads of the input chirps ~15 % (they wait for memory: the prefetches
+// stall on full miss buffers), transpose ~6.5 %, power sum ~5.4 %.
 #include "drn/dsp/range_doppler_processor.hpp"
 
 #include <fftw3.h>
@@ -34,6 +41,10 @@
 #include <new>
 #include <numbers>
 #include <string>
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define DRN_RD_X86_CLONES 1
+#endif
 
 #include "drn/data/errors.hpp"
 
@@ -95,6 +106,212 @@ inline V4f load4(const float* p) {
   return v;
 }
 inline void store4(float* p, V4f v) { std::memcpy(p, &v, sizeof v); }
+
+// ---- kernels around the FFTs -------------------------------------------------------------------
+// Three kernels move the data between the FFTW calls: the windowed copy of a chirp, the tile
+// transpose (with the Doppler window and the loop sums) and the power sum. Each exists for the
+// baseline ISA (SSE2 on x86-64, what the portable build compiles to) and as an AVX-512 clone chosen
+// at run time (RangeDopplerConfig::Kernels). The clones do per element exactly the IEEE operations
+// of the baseline code, in the same order (products, then the sum of the two squares, then the add
+// to the map; loop sums pair by pair), and this file is compiled with -ffp-contract=off, so the two
+// give the same bits (tests/dsp/test_range_doppler.cpp, KernelsGiveTheSameBits).
+struct TileTranspose {
+  const float* src;        // the tile's first range bin in the channel's range spectra, [loop][row]
+  std::size_t row_floats;  // 2 * row stride of the spectra
+  std::size_t t;           // range bins in the tile
+  std::size_t loops;
+  const float* wd;         // interleaved Doppler window times (-1)^l, 2 * loops + 4 floats
+  float* tile;             // [bin][2 * nd] output rows
+  std::size_t nd;
+  float* sums;             // [2 * t] loop sums of each bin
+};
+
+// Bins [j0, t) of a tile: two range bins (j, j+1) by two loops (l, l+1) at a time, two 16-byte
+// loads from two rows, two shuffles, two 16-byte stores into two tile rows.
+void transpose_bins_portable(const TileTranspose& a, std::size_t j0) {
+  const std::size_t row_floats = a.row_floats, nd = a.nd, loops = a.loops, t = a.t;
+  const float* __restrict src = a.src;
+  const float* __restrict wd = a.wd;
+  float* __restrict tile = a.tile;
+  float* __restrict sums = a.sums;
+  const std::size_t lpairs = loops / 2;
+  std::size_t j = j0;
+  for (; j + 2 <= t; j += 2) {
+    float* __restrict d0 = tile + j * 2 * nd;
+    float* __restrict d1 = d0 + 2 * nd;
+    V4f acc = {0.0f, 0.0f, 0.0f, 0.0f};
+    for (std::size_t lp = 0; lp < lpairs; ++lp) {
+      const std::size_t l = 2 * lp;
+      const V4f x0 = load4(src + l * row_floats + 2 * j);
+      const V4f x1 = load4(src + (l + 1) * row_floats + 2 * j);
+      acc += x0 + x1;  // sums over loops of bins j, j+1 (the order differs from a plain loop: rounding only)
+      const V4f w = load4(wd + 2 * l);
+      typedef int V4i __attribute__((vector_size(16)));
+      const V4f lo = __builtin_shuffle(x0, x1, V4i{0, 1, 4, 5});
+      const V4f hi = __builtin_shuffle(x0, x1, V4i{2, 3, 6, 7});
+      store4(d0 + 2 * l, lo * w);
+      store4(d1 + 2 * l, hi * w);
+    }
+    if (loops % 2 == 1) {
+      const std::size_t l = loops - 1;
+      const float* s = src + l * row_floats + 2 * j;
+      const float w = wd[2 * l];
+      d0[2 * l] = s[0] * w;
+      d0[2 * l + 1] = s[1] * w;
+      d1[2 * l] = s[2] * w;
+      d1[2 * l + 1] = s[3] * w;
+      acc += load4(s);
+    }
+    store4(sums + 2 * j, acc);
+  }
+  for (; j < t; ++j) {  // an odd last bin of the last tile
+    float* __restrict d0 = tile + j * 2 * nd;
+    float re = 0.0f, im = 0.0f;
+    for (std::size_t l = 0; l < loops; ++l) {
+      const float* s = src + l * row_floats + 2 * j;
+      d0[2 * l] = s[0] * wd[2 * l];
+      d0[2 * l + 1] = s[1] * wd[2 * l];
+      re += s[0];
+      im += s[1];
+    }
+    sums[2 * j] = re;
+    sums[2 * j + 1] = im;
+  }
+}
+
+// dst[k] = src[k] * w[k], n floats (the range window applied while a chirp is copied).
+void window_copy_portable(const float* __restrict src, const float* __restrict w, float* __restrict dst,
+                          std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) dst[k] = src[k] * w[k];
+}
+
+// p[k] (=|+=) |x[k]|^2 over nd interleaved complex values.
+void power_row_portable(const float* __restrict x, float* __restrict p, std::size_t nd, bool first) {
+  if (first) {
+    for (std::size_t k = 0; k < nd; ++k) p[k] = x[2 * k] * x[2 * k] + x[2 * k + 1] * x[2 * k + 1];
+  } else {
+    for (std::size_t k = 0; k < nd; ++k) p[k] += x[2 * k] * x[2 * k] + x[2 * k + 1] * x[2 * k + 1];
+  }
+}
+
+#ifdef DRN_RD_X86_CLONES
+#define DRN_AVX512 __attribute__((target("avx512f")))
+
+// In-register transpose of 8 x 8 complex values (64-bit elements): r[i] holds loop l+i of bins
+// j..j+7 on entry, bin j+i of loops l..l+7 on exit. Three stages of 8 shuffles.
+DRN_AVX512 inline __attribute__((always_inline)) void transpose8x8_c64(__m512d r[8]) {
+  __m512d t[8];
+  for (int i = 0; i < 8; i += 2) {
+    t[i] = _mm512_unpacklo_pd(r[i], r[i + 1]);      // [i,0 i+1,0 i,2 i+1,2 ...]
+    t[i + 1] = _mm512_unpackhi_pd(r[i], r[i + 1]);  // [i,1 i+1,1 i,3 i+1,3 ...]
+  }
+  const __m512i lo2 = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i hi2 = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  __m512d u[8];
+  for (int q = 0; q < 8; q += 4) {
+    u[q] = _mm512_permutex2var_pd(t[q], lo2, t[q + 2]);      // cols 0, 4 of rows q..q+3
+    u[q + 1] = _mm512_permutex2var_pd(t[q], hi2, t[q + 2]);  // cols 2, 6
+    u[q + 2] = _mm512_permutex2var_pd(t[q + 1], lo2, t[q + 3]);  // cols 1, 5
+    u[q + 3] = _mm512_permutex2var_pd(t[q + 1], hi2, t[q + 3]);  // cols 3, 7
+  }
+  r[0] = _mm512_shuffle_f64x2(u[0], u[4], 0x44);
+  r[4] = _mm512_shuffle_f64x2(u[0], u[4], 0xEE);
+  r[2] = _mm512_shuffle_f64x2(u[1], u[5], 0x44);
+  r[6] = _mm512_shuffle_f64x2(u[1], u[5], 0xEE);
+  r[1] = _mm512_shuffle_f64x2(u[2], u[6], 0x44);
+  r[5] = _mm512_shuffle_f64x2(u[2], u[6], 0xEE);
+  r[3] = _mm512_shuffle_f64x2(u[3], u[7], 0x44);
+  r[7] = _mm512_shuffle_f64x2(u[3], u[7], 0xEE);
+}
+
+// Blocks of 8 bins x 8 loops: 8 full-line loads, the register transpose, 8 full-line stores. The
+// loop sums are taken pair by pair as in the portable kernel (acc + (x_l + x_l+1)), 8 bins per add.
+DRN_AVX512 void transpose_tile_avx512(const TileTranspose& a) {
+  const std::size_t rf = a.row_floats, nd2 = 2 * a.nd, loops = a.loops;
+  const std::size_t l8 = loops / 8 * 8;
+  std::size_t j = 0;
+  for (; j + 8 <= a.t; j += 8) {
+    const float* s = a.src + 2 * j;
+    float* d = a.tile + j * nd2;
+    __m512 acc = _mm512_setzero_ps();
+    for (std::size_t l = 0; l < l8; l += 8) {
+      __m512d r[8];
+      for (int i = 0; i < 8; ++i) r[i] = _mm512_loadu_pd(reinterpret_cast<const double*>(s + (l + i) * rf));
+      for (int i = 0; i < 8; i += 2)
+        acc = _mm512_add_ps(acc, _mm512_add_ps(_mm512_castpd_ps(r[i]), _mm512_castpd_ps(r[i + 1])));
+      transpose8x8_c64(r);
+      const __m512 w = _mm512_loadu_ps(a.wd + 2 * l);
+      for (int c = 0; c < 8; ++c) _mm512_storeu_ps(d + c * nd2 + 2 * l, _mm512_mul_ps(_mm512_castpd_ps(r[c]), w));
+    }
+    std::size_t l = l8;
+    auto scatter = [&](std::size_t ll) {  // loop ll of the 8 bins, scalar
+      const float* x = s + ll * rf;
+      const float w = a.wd[2 * ll];
+      for (int c = 0; c < 8; ++c) {
+        d[c * nd2 + 2 * ll] = x[2 * c] * w;
+        d[c * nd2 + 2 * ll + 1] = x[2 * c + 1] * w;
+      }
+    };
+    for (; l + 2 <= loops; l += 2) {
+      acc = _mm512_add_ps(acc, _mm512_add_ps(_mm512_loadu_ps(s + l * rf), _mm512_loadu_ps(s + (l + 1) * rf)));
+      scatter(l);
+      scatter(l + 1);
+    }
+    if (l < loops) {
+      acc = _mm512_add_ps(acc, _mm512_loadu_ps(s + l * rf));
+      scatter(l);
+    }
+    _mm512_storeu_ps(a.sums + 2 * j, acc);
+  }
+  if (j < a.t) transpose_bins_portable(a, j);
+}
+
+DRN_AVX512 void window_copy_avx512(const float* __restrict src, const float* __restrict w, float* __restrict dst,
+                                   std::size_t n) {
+  std::size_t k = 0;
+  for (; k + 16 <= n; k += 16) _mm512_storeu_ps(dst + k, _mm512_mul_ps(_mm512_loadu_ps(src + k), _mm512_loadu_ps(w + k)));
+  for (; k < n; ++k) dst[k] = src[k] * w[k];
+}
+
+DRN_AVX512 void power_row_avx512(const float* __restrict x, float* __restrict p, std::size_t nd, bool first) {
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+  std::size_t k = 0;
+  for (; k + 16 <= nd; k += 16) {
+    const __m512 a = _mm512_loadu_ps(x + 2 * k), b = _mm512_loadu_ps(x + 2 * k + 16);
+    const __m512 re = _mm512_permutex2var_ps(a, even, b), im = _mm512_permutex2var_ps(a, odd, b);
+    __m512 s = _mm512_add_ps(_mm512_mul_ps(re, re), _mm512_mul_ps(im, im));
+    if (!first) s = _mm512_add_ps(_mm512_loadu_ps(p + k), s);
+    _mm512_storeu_ps(p + k, s);
+  }
+  for (; k < nd; ++k) {
+    const float s = x[2 * k] * x[2 * k] + x[2 * k + 1] * x[2 * k + 1];
+    p[k] = first ? s : p[k] + s;
+  }
+}
+#undef DRN_AVX512
+#endif
+
+struct RdKernels {
+  const char* isa;
+  void (*window_copy)(const float*, const float*, float*, std::size_t);
+  void (*transpose_tile)(const TileTranspose&);
+  void (*power_row)(const float*, float*, std::size_t, bool);
+};
+void transpose_tile_portable(const TileTranspose& a) { transpose_bins_portable(a, 0); }
+constexpr RdKernels kPortableKernels{"baseline", window_copy_portable, transpose_tile_portable, power_row_portable};
+#ifdef DRN_RD_X86_CLONES
+constexpr RdKernels kAvx512Kernels{"avx512f", window_copy_avx512, transpose_tile_avx512, power_row_avx512};
+#endif
+
+const RdKernels& select_kernels(RangeDopplerConfig::Kernels choice) {
+#ifdef DRN_RD_X86_CLONES
+  if (choice == RangeDopplerConfig::Kernels::kFastest && __builtin_cpu_supports("avx512f")) return kAvx512Kernels;
+#else
+  (void)choice;
+#endif
+  return kPortableKernels;
+}
 
 constexpr std::size_t kPrefetchLoops = 2;
 constexpr std::size_t kRangeBlock = 8;  // chirps per range FFT call (a 16 KB plan buffer at 256 samples)
@@ -184,6 +401,7 @@ class FftwRangeDopplerProcessor final : public RangeDopplerProcessor {
     // Tile starts must stay 64-byte aligned: r0 * nd * 8 % 64 == 0 for r0 multiples of tile_.
     while ((tile_ * nd_) % 8 != 0 && tile_ < range_bins_) ++tile_;
     clutter_sum_.assign(2 * tile_ + 4, 0.0f);
+    kernels_ = &select_kernels(cfg_.kernels);
     make_plans();
   }
 
@@ -200,6 +418,7 @@ class FftwRangeDopplerProcessor final : public RangeDopplerProcessor {
   std::size_t virtual_channels() const override { return virt_; }
   const RangeDopplerGains& gains() const override { return gains_; }
   const FftPlanningReport& planning_report() const override { return planning_; }
+  const char* kernel_isa() const override { return kernels_->isa; }
 
   // One channel at a time: its range spectra (one channel's worth, ~270 KB for 128 loops x 256
   // bins) are written and read back while they are in L2; run() reuses the first channel's slice
@@ -246,7 +465,7 @@ class FftwRangeDopplerProcessor final : public RangeDopplerProcessor {
   // per block writes them into the rows of `spec` ([loop][row_]).
   void range_channel(const FrameCube& frame, std::size_t v, cf32* spec) {
     const float* src_all = reinterpret_cast<const float*>(frame.data());
-    const std::size_t chirp_floats = 2 * ns_, loop_floats = 2 * virt_ * ns_;
+    const std::size_t chirp_floats = 2 * ns_;
     for (std::size_t l0 = 0; l0 < loops_; l0 += range_block_) {
       const std::size_t b = std::min(range_block_, loops_ - l0);
       for (std::size_t i = 0; i < b; ++i) {
@@ -255,14 +474,23 @@ class FftwRangeDopplerProcessor final : public RangeDopplerProcessor {
         float* __restrict dst = range_in_.data() + i * in_row_floats_;
         // The chirps of one channel are a loop's worth of data apart (V chirps, 24 KB for an AWR1843
         // frame), a stride the hardware prefetchers do not follow from one chirp to the next: the
-        // chirp kPrefetchLoops ahead is requested here, one 64-byte line at a time.
-        if (l + kPrefetchLoops < loops_) {
-          const float* ahead = src + kPrefetchLoops * loop_floats;
-          for (std::size_t k = 0; k < chirp_floats; k += 16) __builtin_prefetch(ahead + k);
+        // chirp kPrefetchLoops later in the channel's order (past the last loop: the next channel's
+        // first chirps) is requested here, one 64-byte line at a time. (Measured: 2 is as good as 4,
+        // 8 or 16 and better than 0 or 1; the input is read at the memory's pace, and prefetches
+        // further ahead only wait longer for a free miss buffer.)
+        {
+          std::size_t la = l + kPrefetchLoops, va = v;
+          if (la >= loops_) {
+            la -= loops_;
+            ++va;
+          }
+          if (va < virt_) {
+            const float* ahead = src_all + 2 * (la * virt_ + va) * ns_;
+            for (std::size_t k = 0; k < chirp_floats; k += 16) __builtin_prefetch(ahead + k);
+          }
         }
         if (cfg_.complex_adc) {
-          const float* __restrict w = range_window2_.data();
-          for (std::size_t k = 0; k < 2 * ns_; ++k) dst[k] = src[k] * w[k];
+          kernels_->window_copy(src, range_window2_.data(), dst, 2 * ns_);
         } else {
           const float* __restrict w = range_window_real_.data();
           for (std::size_t n = 0; n < ns_; ++n) dst[n] = src[2 * n] * w[n];
@@ -287,56 +515,12 @@ class FftwRangeDopplerProcessor final : public RangeDopplerProcessor {
     const std::size_t row_floats = 2 * row_;
     const float* __restrict wd = doppler_window2_.data();
     const bool clutter = cfg_.clutter_removal;
-    const std::size_t lpairs = loops_ / 2;
     for (std::size_t r0 = 0; r0 < range_bins_; r0 += tile_) {
       const std::size_t t = std::min(tile_, range_bins_ - r0);
       float* __restrict tile = reinterpret_cast<float*>(cube_.data() + v * channel_stride_ + r0 * nd_);
       const float* __restrict src = reinterpret_cast<const float*>(spec + r0);
       float* __restrict sums = clutter_sum_.data();
-      // Transpose two range bins (j, j+1) by two loops (l, l+1) at a time: two 16-byte loads from
-      // two rows, two shuffles, two 16-byte stores into two tile rows.
-      std::size_t j = 0;
-      for (; j + 2 <= t; j += 2) {
-        float* __restrict d0 = tile + j * 2 * nd_;
-        float* __restrict d1 = d0 + 2 * nd_;
-        V4f acc = {0.0f, 0.0f, 0.0f, 0.0f};
-        for (std::size_t lp = 0; lp < lpairs; ++lp) {
-          const std::size_t l = 2 * lp;
-          const V4f a = load4(src + l * row_floats + 2 * j);
-          const V4f b = load4(src + (l + 1) * row_floats + 2 * j);
-          acc += a + b;  // sums over loops of bins j, j+1 (the order differs from a plain loop: rounding only)
-          const V4f w = load4(wd + 2 * l);
-          typedef int V4i __attribute__((vector_size(16)));
-          const V4f lo = __builtin_shuffle(a, b, V4i{0, 1, 4, 5});
-          const V4f hi = __builtin_shuffle(a, b, V4i{2, 3, 6, 7});
-          store4(d0 + 2 * l, lo * w);
-          store4(d1 + 2 * l, hi * w);
-        }
-        if (loops_ % 2 == 1) {
-          const std::size_t l = loops_ - 1;
-          const float* s = src + l * row_floats + 2 * j;
-          const float w = wd[2 * l];
-          d0[2 * l] = s[0] * w;
-          d0[2 * l + 1] = s[1] * w;
-          d1[2 * l] = s[2] * w;
-          d1[2 * l + 1] = s[3] * w;
-          acc += load4(s);
-        }
-        store4(sums + 2 * j, acc);
-      }
-      for (; j < t; ++j) {  // an odd last bin of the last tile
-        float* __restrict d0 = tile + j * 2 * nd_;
-        float re = 0.0f, im = 0.0f;
-        for (std::size_t l = 0; l < loops_; ++l) {
-          const float* s = src + l * row_floats + 2 * j;
-          d0[2 * l] = s[0] * wd[2 * l];
-          d0[2 * l + 1] = s[1] * wd[2 * l];
-          re += s[0];
-          im += s[1];
-        }
-        sums[2 * j] = re;
-        sums[2 * j + 1] = im;
-      }
+      kernels_->transpose_tile(TileTranspose{src, row_floats, t, loops_, wd, tile, nd_, sums});
       if (nd_ > loops_) {
         for (std::size_t jj = 0; jj < t; ++jj) std::fill(tile + jj * 2 * nd_ + 2 * loops_, tile + (jj + 1) * 2 * nd_, 0.0f);
       }
@@ -384,11 +568,7 @@ class FftwRangeDopplerProcessor final : public RangeDopplerProcessor {
             }
           }
         }
-        if (v == 0) {
-          for (std::size_t k = 0; k < nd_; ++k) p[k] = x[2 * k] * x[2 * k] + x[2 * k + 1] * x[2 * k + 1];
-        } else {
-          for (std::size_t k = 0; k < nd_; ++k) p[k] += x[2 * k] * x[2 * k] + x[2 * k + 1] * x[2 * k + 1];
-        }
+        kernels_->power_row(x, p, nd_, v == 0);
       }
     }
   }
@@ -499,6 +679,7 @@ class FftwRangeDopplerProcessor final : public RangeDopplerProcessor {
   FrameBuffer<cf32> range_out_;
   FrameBuffer<cf32> cube_;
   AlignedVector<float> clutter_sum_;
+  const RdKernels* kernels_ = nullptr;
   fftwf_plan range_plan_ = nullptr;
   fftwf_plan range_plan_rem_ = nullptr;
   fftwf_plan doppler_plan_ = nullptr;

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <random>
 #include <string>
@@ -146,6 +148,44 @@ INSTANTIATE_TEST_SUITE_P(AllKinds, CfarMatchesReference,
                          ::testing::Combine(::testing::Values(CfarKind::kCellAveraging, CfarKind::kGreatestOf,
                                                               CfarKind::kSmallestOf, CfarKind::kOrderStatistic),
                                             ::testing::Values(0, 1, 2, 3)));
+
+// The AVX-512 copy of the CA/GO/SO row kernels against the baseline-ISA copy: the same double
+// operations per element in the same order, so every hit (position, power, threshold, noise mean)
+// must be the same bits. Maps of the AWR1843 size (256 x 128) and the small truncated cases above,
+// Pfa 0.05 so that thousands of thresholds are compared. Skipped on a CPU without AVX-512.
+TEST(CfarKernels, Avx512CopyGivesTheSameHitsBitForBit) {
+  const WindowCase cases[] = {{256, 128, 2, 2, 8, 4}, {48, 32, 2, 2, 8, 4}, {30, 24, 0, 2, 4, 0}, {12, 13, 3, 1, 6, 5}};
+  std::mt19937_64 rng(77);
+  for (CfarKind kind : {CfarKind::kCellAveraging, CfarKind::kGreatestOf, CfarKind::kSmallestOf}) {
+    for (const WindowCase& wc : cases) {
+      CfarParams p;
+      p.kind = kind;
+      p.pfa = 0.05;
+      p.guard_range = wc.gr;
+      p.guard_doppler = wc.gd;
+      p.train_range = wc.tr;
+      p.train_doppler = wc.td;
+      p.integrated_channels = 12;
+      CfarDetector fast(p, wc.R, wc.D);
+      if (std::string(fast.kernel_isa()) == "baseline") GTEST_SKIP() << "no AVX-512 on this CPU: one kernel copy only";
+      p.kernels = CfarParams::Kernels::kPortable;
+      CfarDetector portable(p, wc.R, wc.D);
+      ASSERT_STREQ(portable.kernel_isa(), "baseline");
+      const RangeDopplerPower m = noise_map(wc.R, wc.D, 12, rng, true);
+      std::vector<CfarHit> a, b;
+      fast.detect(m, a);
+      portable.detect(m, b);
+      ASSERT_EQ(a.size(), b.size()) << to_string(kind) << " " << wc.R << "x" << wc.D;
+      ASSERT_GT(a.size(), wc.R * wc.D / 200);  // thresholds of many cells compared, not only the targets'
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].range_bin, b[i].range_bin);
+        EXPECT_EQ(a[i].doppler_col, b[i].doppler_col);
+        EXPECT_EQ(std::bit_cast<std::uint32_t>(a[i].threshold), std::bit_cast<std::uint32_t>(b[i].threshold));
+        EXPECT_EQ(std::bit_cast<std::uint32_t>(a[i].noise_mean), std::bit_cast<std::uint32_t>(b[i].noise_mean));
+      }
+    }
+  }
+}
 
 // ---- OS-CFAR: exact selection at any window and map size ----
 // The detector selects the k-th training cell through rank histograms (bins of S ranks, S chosen

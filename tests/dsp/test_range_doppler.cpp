@@ -6,9 +6,11 @@
 #include <cmath>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <string>
 #include <thread>
 
 #include <unistd.h>
@@ -319,6 +321,64 @@ TEST(RangeDoppler, StageHalvesEqualRun) {
     for (std::size_t r = 0; r < 64; ++r)
       for (std::size_t d = 0; d < 16; ++d) differ += va.at(v, r, d) != vb.at(v, r, d);
   EXPECT_EQ(differ, 0u);
+}
+
+// The AVX-512 clones of the copy, transpose and power kernels against the baseline-ISA ones: same
+// IEEE operations per element in the same order, no FMA contraction, so the cube and the power map
+// must be the same bits. Shapes: the AWR1843 frame (full 8 x 8 blocks), an odd loop count (pairs
+// and a last loop after the 8-loop blocks), range bins not a multiple of 8 (the portable tail of a
+// tile; an odd count: its last bin summed loop by loop), Doppler zero padding (dense clutter form), clutter on and off, real ADC. On a CPU without
+// AVX-512 both are the baseline kernels and the test is skipped.
+TEST(RangeDoppler, KernelsGiveTheSameBits) {
+  struct Shape {
+    drn::CubeShape shape;
+    std::size_t nr, nd;
+    bool complex_adc;
+  };
+  const Shape shapes[] = {{drn::CubeShape{128, 3, 4, 256}, 256, 128, true},
+                          {drn::CubeShape{13, 2, 3, 44}, 44, 14, true},
+                          {drn::CubeShape{21, 1, 2, 40}, 60, 64, true},
+                          {drn::CubeShape{10, 1, 2, 45}, 45, 10, true},
+                          {drn::CubeShape{16, 2, 2, 64}, 64, 16, false}};
+  for (const Shape& sh : shapes) {
+    for (bool clutter : {false, true}) {
+      drn::RangeDopplerConfig cfg;
+      cfg.shape = sh.shape;
+      cfg.range_fft_size = sh.nr;
+      cfg.doppler_fft_size = sh.nd;
+      cfg.complex_adc = sh.complex_adc;
+      cfg.clutter_removal = clutter;
+      cfg.rigor = drn::FftPlanRigor::kEstimate;
+      auto fast = drn::make_range_doppler_processor(cfg);
+      if (std::string(fast->kernel_isa()) == "baseline") GTEST_SKIP() << "no AVX-512 on this CPU: one kernel set only";
+      cfg.kernels = drn::RangeDopplerConfig::Kernels::kPortable;
+      auto portable = drn::make_range_doppler_processor(cfg);
+      ASSERT_STREQ(portable->kernel_isa(), "baseline");
+      drn::FrameCube frame(cfg.shape);
+      drn::test::fill_noise(frame, 11, 40.0);
+      // a static reflector, so that the clutter correction subtracts a large term
+      for (std::size_t l = 0; l < sh.shape.loops; ++l)
+        for (std::size_t c = 0; c < sh.shape.slots * sh.shape.rx; ++c)
+          for (std::size_t n = 0; n < sh.shape.samples; ++n)
+            frame.data()[(l * sh.shape.slots * sh.shape.rx + c) * sh.shape.samples + n] +=
+                std::polar(900.0f, 0.37f * static_cast<float>(n) + 0.5f * static_cast<float>(c));
+      drn::RangeDopplerPower pf, pp;
+      fast->run(frame, pf);
+      portable->run(frame, pp);
+      ASSERT_EQ(pf.power.size(), pp.power.size());
+      EXPECT_EQ(0, std::memcmp(pf.power.data(), pp.power.data(), pf.power.size() * sizeof(float)))
+          << "shape " << sh.shape.loops << "x" << sh.shape.samples << ", clutter " << clutter;
+      const auto vf = fast->cube(), vp = portable->cube();
+      std::size_t differ = 0;
+      for (std::size_t v = 0; v < vf.virtual_channels; ++v)
+        for (std::size_t r = 0; r < vf.range_bins; ++r)
+          for (std::size_t d = 0; d < vf.doppler_bins; ++d) {
+            const cf32 a = vf.at(v, r, d), b = vp.at(v, r, d);
+            differ += std::memcmp(&a, &b, sizeof a) != 0;
+          }
+      EXPECT_EQ(differ, 0u) << "shape " << sh.shape.loops << "x" << sh.shape.samples << ", clutter " << clutter;
+    }
+  }
 }
 
 // Plans made concurrently (the planner mutex serialises them) and frames run concurrently on

@@ -69,6 +69,10 @@ struct CfarParams {
   int train_doppler = 4;        ///< Td
   double os_rank_fraction = 0.75;  ///< OS: k = ceil(fraction * N), in (0, 1]
   int integrated_channels = 1;  ///< K: map cells are sums of K independent square-law channels
+  /// CA/GO/SO row kernels: kFastest takes an AVX-512 copy where the CPU has it (chosen at run time;
+  /// the build stays portable), kPortable the baseline-ISA one. Same hits, bit for bit (tested).
+  enum class Kernels { kFastest, kPortable };
+  Kernels kernels = Kernels::kFastest;
 };
 
 /// One cell above its threshold.
@@ -89,6 +93,8 @@ class CfarDetector {
   CfarDetector(const CfarParams& params, std::size_t range_bins, std::size_t doppler_bins);
 
   const CfarParams& params() const { return params_; }
+  /// Instruction set of the CA/GO/SO row kernels in use: "avx512f" or "baseline" (OS: "baseline").
+  const char* kernel_isa() const;
   std::size_t range_bins() const { return range_bins_; }
   std::size_t doppler_bins() const { return doppler_bins_; }
 

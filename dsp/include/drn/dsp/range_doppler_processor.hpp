@@ -40,6 +40,11 @@ struct RangeDopplerConfig {
   /// that cannot be written is ignored too). kEstimate plans ignore it, so that they stay the
   /// same whatever a cache holds.
   std::string wisdom_file;
+  /// The copy, transpose and power kernels around the FFTs: kFastest takes an AVX-512 clone where
+  /// the CPU has it (chosen at run time; the build stays portable), kPortable the baseline-ISA
+  /// code. Both give the same bits (same IEEE operations per element, no FMA contraction; tested).
+  enum class Kernels { kFastest, kPortable };
+  Kernels kernels = Kernels::kFastest;
 
   /// Shape, ADC kind and clutterRemoval from a validated radar configuration; windows Hann.
   static RangeDopplerConfig from_radar(const RadarConfig& radar);
@@ -97,6 +102,8 @@ class RangeDopplerProcessor {
   virtual std::size_t virtual_channels() const = 0;  ///< slots * rx
   virtual const RangeDopplerGains& gains() const = 0;
   virtual const FftPlanningReport& planning_report() const = 0;
+  /// Instruction set of the kernels in use: "avx512f" or "baseline".
+  virtual const char* kernel_isa() const = 0;
 
   /// Process one frame: range FFT, clutter removal, Doppler FFT, power = sum_v |X|^2 (shifted
   /// Doppler). Precondition: frame.shape() == config().shape (checked; throws InputError). `power` is
