@@ -12,4 +12,4 @@ drn_add_library(sim
     src/monte_carlo.cpp
     src/scene_plot.cpp
   PUBLIC_DEPS drn::tracking drn::planning drn::dsp drn::detection Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE_DEPS drn::data drn::math drn::network Threads::Threads drn_opencv::imgproc drn::image)
+  PRIVATE_DEPS drn::data drn::math drn::network Threads::Threads drn::image)
