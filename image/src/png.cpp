@@ -87,7 +87,8 @@ std::vector<std::uint8_t> encode_png_indexed(const std::uint8_t* indices, int wi
   const std::size_t row_bytes = static_cast<std::size_t>(width > 0 ? width : 0);
   check_image(indices, width, height, row_bytes, row_stride_bytes, "indexed PNG encoding");
   check_palette(palette, "indexed PNG encoding");
-  for (int r = 0; r < height; ++r) {
+  // A full palette makes every byte a valid index: the plots' case, whose 740 000 pixels are not scanned.
+  for (int r = 0; r < height && palette.size() < 256; ++r) {
     const std::uint8_t* row = indices + static_cast<std::size_t>(r) * row_stride_bytes;
     for (std::size_t c = 0; c < row_bytes; ++c)
       if (row[c] >= palette.size())
