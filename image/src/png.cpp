@@ -102,9 +102,13 @@ std::vector<std::uint8_t> encode_png_indexed(const std::uint8_t* indices, int wi
   return write_png(
       row_bytes * static_cast<std::size_t>(height) / 8 + 2048,
       [&](png_structp png, png_infop info) {
-        // No filter: the PNG specification's advice for palette images (differences of indices mean
-        // nothing; the runs of equal indices of a plot deflate well as they are).
-        png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+        // Up filter + run-length deflate: a heat map's rows repeat (a 128-row map stretched over 600
+        // pixel rows) and the Up filter turns a repeated row into zeros, which Z_RLE codes as runs
+        // without searching for matches. Measured on the range-Doppler and range-azimuth plots against
+        // no filter (the PNG specification's advice for palettes) at level 1: 15-20 % faster, 25 %
+        // smaller (50 kB instead of 67 kB).
+        png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
+        png_set_compression_strategy(png, Z_RLE);
         png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8,
                      PNG_COLOR_TYPE_PALETTE, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
         png_set_PLTE(png, info, plte.data(), static_cast<int>(palette.size()));
