@@ -6,6 +6,7 @@ drn_add_library(tracking
     src/motion_models.cpp
     src/chi_square.cpp
     src/filter.cpp
+    src/imm.cpp
     src/initiation.cpp
     src/tracker.cpp
   PUBLIC_DEPS Eigen3::Eigen

@@ -297,6 +297,11 @@ Scenario scenario_from_json(const json& j, const std::string& source) {
     ObjectReader r(*x, "tracker", source);
     r.string("filter", s.tracker.filter);
     r.number("motion_noise_m2_per_s3", s.tracker.motion_noise_m2_per_s3);
+    r.number("vertical_motion_noise_m2_per_s3", s.tracker.vertical_motion_noise_m2_per_s3);
+    r.string("model", s.tracker.model);
+    r.number("imm_manoeuvre_noise_m2_per_s3", s.tracker.imm_manoeuvre_noise_m2_per_s3);
+    r.number("imm_straight_sojourn_s", s.tracker.imm_straight_sojourn_s);
+    r.number("imm_manoeuvre_sojourn_s", s.tracker.imm_manoeuvre_sojourn_s);
     r.boolean("cued_start", s.tracker.cued_start);
     r.number("cue_position_sigma_m", s.tracker.cue_position_sigma_m);
     r.number("init_speed_sigma_mps", s.tracker.init_speed_sigma_mps);
@@ -390,6 +395,16 @@ void validate(const Scenario& s, const std::string& src) {
     throw InputError(src + ": key 'tracker.filter' has value \"" + s.tracker.filter + "\", expected \"ekf\" or \"ukf\"");
   require(s.tracker.motion_noise_m2_per_s3 > 0.0, src, "tracker.motion_noise_m2_per_s3",
           s.tracker.motion_noise_m2_per_s3, "> 0");
+  if (!std::isnan(s.tracker.vertical_motion_noise_m2_per_s3))
+    require(s.tracker.vertical_motion_noise_m2_per_s3 >= 0.0, src, "tracker.vertical_motion_noise_m2_per_s3",
+            s.tracker.vertical_motion_noise_m2_per_s3, ">= 0 (or absent: the same as motion_noise_m2_per_s3)");
+  if (s.tracker.model != "ncv" && s.tracker.model != "imm")
+    throw InputError(src + ": key 'tracker.model' has value \"" + s.tracker.model + "\", expected \"ncv\" or \"imm\"");
+  require(s.tracker.imm_manoeuvre_noise_m2_per_s3 > 0.0, src, "tracker.imm_manoeuvre_noise_m2_per_s3",
+          s.tracker.imm_manoeuvre_noise_m2_per_s3, "> 0");
+  require(s.tracker.imm_straight_sojourn_s > 0.0, src, "tracker.imm_straight_sojourn_s", s.tracker.imm_straight_sojourn_s, "> 0");
+  require(s.tracker.imm_manoeuvre_sojourn_s > 0.0, src, "tracker.imm_manoeuvre_sojourn_s",
+          s.tracker.imm_manoeuvre_sojourn_s, "> 0");
   require(s.tracker.cue_position_sigma_m > 0.0, src, "tracker.cue_position_sigma_m", s.tracker.cue_position_sigma_m, "> 0");
   require(s.tracker.altitude_band_m[0] < s.tracker.altitude_band_m[1], src, "tracker.altitude_band_m",
           s.tracker.altitude_band_m[0], "[low, high] with low < high");
@@ -455,7 +470,13 @@ json to_json(const Scenario& s) {
                   {"cue_position_sigma_m", s.tracker.cue_position_sigma_m},
                   {"init_speed_sigma_mps", s.tracker.init_speed_sigma_mps},
                   {"altitude_band_m", s.tracker.altitude_band_m},
-                  {"lost_after_s", s.tracker.lost_after_s}};
+                  {"lost_after_s", s.tracker.lost_after_s},
+                  {"model", s.tracker.model},
+                  {"imm_manoeuvre_noise_m2_per_s3", s.tracker.imm_manoeuvre_noise_m2_per_s3},
+                  {"imm_straight_sojourn_s", s.tracker.imm_straight_sojourn_s},
+                  {"imm_manoeuvre_sojourn_s", s.tracker.imm_manoeuvre_sojourn_s}};
+  if (!std::isnan(s.tracker.vertical_motion_noise_m2_per_s3))  // absent: the same as motion_noise_m2_per_s3
+    j["tracker"]["vertical_motion_noise_m2_per_s3"] = s.tracker.vertical_motion_noise_m2_per_s3;
   j["planner"] = {{"criterion", s.planner.criterion},
                   {"sphere_directions", s.planner.sphere_directions},
                   {"ring_directions", s.planner.ring_directions},

@@ -76,6 +76,11 @@ tracking::TrackerConfig tracker_config(const Scenario& s) {
   c.filter = s.tracker.filter == "ukf" ? tracking::FilterKind::kUkf : tracking::FilterKind::kEkf;
   c.motion = tracking::MotionModelKind::kNearlyConstantVelocity;
   c.motion_noise = s.tracker.motion_noise_m2_per_s3;
+  c.vertical_motion_noise = s.tracker.vertical_motion_noise_m2_per_s3;  // NaN: isotropic
+  c.imm = s.tracker.model == "imm";
+  c.imm_manoeuvre_motion_noise = s.tracker.imm_manoeuvre_noise_m2_per_s3;
+  c.imm_straight_sojourn_s = s.tracker.imm_straight_sojourn_s;
+  c.imm_manoeuvre_sojourn_s = s.tracker.imm_manoeuvre_sojourn_s;
   // Targets of interest fly low between buildings: picks the mirror root of coplanar multilateration.
   c.init_altitude_hint_m = s.target.start_m.z();
   c.history_s = std::max(5.0, (s.network.hop_limit * s.network.slots_per_hop + 2) * s.time.slot_s);
@@ -254,7 +259,7 @@ RunResult simulate_run(const Scenario& s, const World& world, const NetworkUnder
       if (const tracking::TrackEstimate& prior = n.tracker->estimate();
           prior.status == TrackStatus::kTentative || prior.status == TrackStatus::kConfirmed)
         ctx.predicted_target_m =
-            (n.tracker->filter().motion_model().transition(t - prior.time_s) * prior.x).head<3>();
+            (n.tracker->filter().transition(t - prior.time_s) * prior.x).head<3>();
       own.clear();
       const bool seen = sensor->measure(ctx, target, own);
       for (const RadarMeasurement& z : own) {
@@ -364,11 +369,12 @@ RunResult simulate_run(const Scenario& s, const World& world, const NetworkUnder
       // A lost track still guides the UAV: it coasts at the last known position with a growing
       // covariance (tracking::Tracker), so the UAV returns towards where the target was seen last.
       if (est.status != TrackStatus::kNone) {
-        const tracking::MotionModel& motion = n.tracker->filter().motion_model();
+        // (IMM: the process noise of the current mode probabilities, sum_j mu_j Q_j.)
+        const tracking::ImmFilter& filter = n.tracker->filter();
         const double ahead = t + dt - est.time_s;
-        const tracking::StateMatrix F = motion.transition(ahead);
+        const tracking::StateMatrix F = filter.transition(ahead);
         problem.target.state = F * est.x;
-        problem.target.covariance = F * est.P * F.transpose() + motion.process_noise(ahead);
+        problem.target.covariance = F * est.P * F.transpose() + filter.process_noise(ahead);
       } else {
         problem.target.state = tracking::StateVector::Constant(kNaN);  // unknown: least feasible motion
       }

@@ -3,7 +3,7 @@ drn_add_test(test_tracking_models
   SOURCES test_measurement_models.cpp test_motion_models.cpp test_chi_square.cpp
   LIBS drn::tracking)
 drn_add_test(test_tracking_filters
-  SOURCES test_filters.cpp test_consistency.cpp
+  SOURCES test_filters.cpp test_consistency.cpp test_imm.cpp
   LIBS drn::tracking)
 drn_add_test(test_tracking_tracker
   SOURCES test_initiation.cpp test_tracker.cpp

@@ -1,6 +1,7 @@
 // Motion models: transition Jacobian against finite differences, Q against an independent numerical
 // integral (NCV) and a Monte Carlo of the defining recursion (random walk), time consistency of NCV.
 #include <cmath>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -60,6 +61,31 @@ TEST(MotionModels, NcvIsTimeConsistent) {
   const double a = 0.3, b = 1.1;
   const StateMatrix two_steps = ncv.transition(b) * ncv.process_noise(a) * ncv.transition(b).transpose() + ncv.process_noise(b);
   EXPECT_LT((two_steps - ncv.process_noise(a + b)).cwiseAbs().maxCoeff(), 1e-14);
+}
+
+// Separate vertical PSD: the same integral with the spectral density diag(q, q, q_z), and still
+// time-consistent; equal PSDs give exactly the isotropic model.
+TEST(MotionModels, NcvWithAVerticalPsdIsTheIntegralWithAnisotropicDensity) {
+  const double q = 0.1, q_z = 0.001, dt = 1.7;
+  const NearlyConstantVelocityModel ncv(q, q_z);
+  StateMatrix integral = StateMatrix::Zero();
+  const Eigen::Vector3d psd(q, q, q_z);
+  const int n = 200;
+  for (int i = 0; i <= n; ++i) {
+    const double s = dt * i / n;
+    const double w = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+    Eigen::Matrix<double, kStateDim, 3> PhiG = Eigen::Matrix<double, kStateDim, 3>::Zero();
+    PhiG.topRows<3>() = s * Eigen::Matrix3d::Identity();
+    PhiG.bottomRows<3>() = Eigen::Matrix3d::Identity();
+    integral += w * PhiG * psd.asDiagonal() * PhiG.transpose();
+  }
+  integral *= dt / (3.0 * n);
+  EXPECT_LT((integral - ncv.process_noise(dt)).cwiseAbs().maxCoeff(), 1e-12);
+  const double a = 0.3, b = 1.1;
+  const StateMatrix two_steps = ncv.transition(b) * ncv.process_noise(a) * ncv.transition(b).transpose() + ncv.process_noise(b);
+  EXPECT_LT((two_steps - ncv.process_noise(a + b)).cwiseAbs().maxCoeff(), 1e-14);
+  EXPECT_TRUE(NearlyConstantVelocityModel(0.3, 0.3).process_noise(dt) == NearlyConstantVelocityModel(0.3).process_noise(dt));
+  EXPECT_THROW(NearlyConstantVelocityModel(0.1, -1.0), std::invalid_argument);
 }
 
 TEST(MotionModels, RandomWalkNoiseMatchesItsDefinitionByMonteCarlo) {

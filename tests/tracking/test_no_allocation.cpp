@@ -1,5 +1,5 @@
 // The per-step path allocates nothing: filter predict/update (EKF and UKF) and Tracker add/step with
-// own and late measurements (the re-filter path), once the track exists and the buffers are warm.
+// own and late measurements (the re-filter path), single-model and IMM, once the track exists and the buffers are warm.
 // Counted by replacing the global operator new in this test binary only
 // (tests/support/counting_allocator.hpp).
 #include <vector>
@@ -37,7 +37,8 @@ TEST(NoAllocation, FilterUpdates) {
   }
 }
 
-TEST(NoAllocation, TrackerStepsWithLateMeasurements) {
+// imm: the two-mode IMM (its checkpoints hold both modes and the probabilities; fixed-size).
+void tracker_steps_with_late_measurements(bool imm) {
   test::Gaussian g(82);
   const test::Sigmas sig{1.0, 0.02, 0.05};
   const NearlyConstantVelocityModel model(0.1);
@@ -45,6 +46,7 @@ TEST(NoAllocation, TrackerStepsWithLateMeasurements) {
   truth << 0, 0, 20, 1.5, 0.5, 0;
   TrackerConfig cfg;
   cfg.motion_noise = 0.1;
+  cfg.imm = imm;
   Tracker tr(cfg);
   const std::vector<SensorState> radars = {test::fixed_sensor(70, 0, 55), test::fixed_sensor(-35, 60, 40),
                                            test::fixed_sensor(-35, -60, 65)};
@@ -72,10 +74,13 @@ TEST(NoAllocation, TrackerStepsWithLateMeasurements) {
     for (int k = 40; k < 80; ++k) slot(k);
     n = c.operator_new_calls();
   }
-  EXPECT_EQ(n, 0);
+  EXPECT_EQ(n, 0) << (imm ? "IMM" : "single model");
   EXPECT_GE(tr.counters().refilters - refilters_before, 39u);
   EXPECT_EQ(tr.estimate().status, TrackStatus::kConfirmed);
 }
+
+TEST(NoAllocation, TrackerStepsWithLateMeasurements) { tracker_steps_with_late_measurements(false); }
+TEST(NoAllocation, ImmTrackerStepsWithLateMeasurements) { tracker_steps_with_late_measurements(true); }
 
 }  // namespace
 }  // namespace drn::tracking

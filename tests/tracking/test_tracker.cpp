@@ -207,9 +207,13 @@ TEST(Tracker, DelayedMeasurementsAtTheirOwnTimeEqualInOrderFiltering) {
   for (int k = 0; k < steps; ++k)
     for (int s = 0; s < 4; ++s)
       z[k].push_back(test::measure(truth[k], radars[s], s, k * kDt, s == 0 ? (kRangeBit | kBearingBits) : (kRangeBit | kRadialVelocityBit), sig, g));
+  // Also with the IMM: its checkpoints hold both modes' states and the mode probabilities.
+  for (const bool imm : {false, true})
   for (FilterKind kind : {FilterKind::kEkf, FilterKind::kUkf}) {
     TrackerConfig cfg = config_for(0.1);
     cfg.filter = kind;
+    cfg.imm = imm;
+    if (imm) cfg.motion_noise = 0.01;  // straight mode; the manoeuvre mode has the default 0.2
     Tracker in_order(cfg), delayed(cfg);
     for (int k = 0; k < steps + 3; ++k) {
       for (int s = 0; s < 4; ++s) {
@@ -224,11 +228,13 @@ TEST(Tracker, DelayedMeasurementsAtTheirOwnTimeEqualInOrderFiltering) {
     const TrackEstimate& b = delayed.estimate();
     ASSERT_EQ(a.status, TrackStatus::kConfirmed);
     ASSERT_EQ(b.status, TrackStatus::kConfirmed);
-    std::printf("[ delayed %s ] |x_delayed - x_in_order| = %.3g (|x| = %.3g), refilters %llu\n",
-                kind == FilterKind::kEkf ? "EKF" : "UKF", (a.x - b.x).norm(), a.x.norm(),
+    std::printf("[ delayed %s%s ] |x_delayed - x_in_order| = %.3g (|x| = %.3g), refilters %llu\n",
+                kind == FilterKind::kEkf ? "EKF" : "UKF", imm ? " IMM" : "", (a.x - b.x).norm(), a.x.norm(),
                 static_cast<unsigned long long>(delayed.counters().refilters));
     EXPECT_LT((a.x - b.x).norm(), 1e-9 * a.x.norm()) << (kind == FilterKind::kEkf ? "EKF" : "UKF");
     EXPECT_LT((a.P - b.P).norm(), 1e-9 * a.P.norm());
+    for (int j = 0; j < in_order.filter().mode_count(); ++j)
+      EXPECT_NEAR(delayed.filter().mode_probabilities()(j), in_order.filter().mode_probabilities()(j), 1e-9);
     EXPECT_GT(delayed.counters().refilters, 0u);
     EXPECT_EQ(delayed.counters().associated, in_order.counters().associated);
     EXPECT_GT(delayed.counters().delayed_applied, 0u);

@@ -113,7 +113,7 @@ UpdateStatus StateFilter::innovation(const RadarMeasurement& z, Innovation& out)
   return s;
 }
 
-UpdateStatus StateFilter::update(const RadarMeasurement& z) {
+UpdateStatus StateFilter::update(const RadarMeasurement& z, Innovation* used) {
   if (!initialized_) return UpdateStatus::kNotInitialized;
   if (check_measurement(z) != MeasurementFault::kNone) {
     ++health_.rejected_invalid;
@@ -154,6 +154,7 @@ UpdateStatus StateFilter::update(const RadarMeasurement& z) {
   }
   x_ = x_new;
   P_ = P_new;
+  if (used) *used = inn;
   ++health_.updates_applied;
   health_.last_fault_bits = kFaultNone;
   return UpdateStatus::kApplied;

@@ -34,12 +34,22 @@ StateVector MotionModel::predict(const StateVector& x, double dt_s, StateMatrix*
   return F * x;
 }
 
-NearlyConstantVelocityModel::NearlyConstantVelocityModel(double q) : q_(q) {
+NearlyConstantVelocityModel::NearlyConstantVelocityModel(double q) : q_(q), q_z_(q) {
   require_noise(q, "nearly-constant-velocity acceleration PSD (m^2/s^3)");
+}
+NearlyConstantVelocityModel::NearlyConstantVelocityModel(double q, double q_z) : q_(q), q_z_(q_z) {
+  require_noise(q, "nearly-constant-velocity acceleration PSD (m^2/s^3)");
+  require_noise(q_z, "nearly-constant-velocity vertical acceleration PSD (m^2/s^3)");
 }
 StateMatrix NearlyConstantVelocityModel::transition(double dt) const { return constant_velocity_transition(dt); }
 StateMatrix NearlyConstantVelocityModel::process_noise(double dt) const {
-  return axis_blocks(q_ * dt * dt * dt / 3.0, q_ * dt * dt / 2.0, q_ * dt);
+  StateMatrix Q = axis_blocks(q_ * dt * dt * dt / 3.0, q_ * dt * dt / 2.0, q_ * dt);
+  if (q_z_ != q_) {  // same expressions as the horizontal axes (bit-identical when q_z == q)
+    Q(2, 2) = q_z_ * dt * dt * dt / 3.0;
+    Q(2, 5) = Q(5, 2) = q_z_ * dt * dt / 2.0;
+    Q(5, 5) = q_z_ * dt;
+  }
+  return Q;
 }
 std::unique_ptr<MotionModel> NearlyConstantVelocityModel::clone() const {
   return std::make_unique<NearlyConstantVelocityModel>(*this);

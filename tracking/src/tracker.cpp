@@ -35,6 +35,14 @@ std::string TrackerConfig::check() const {
     os << "tracker config: " << key << " = " << v << ", expected " << expected;
   };
   if (!(motion_noise >= 0.0) || !std::isfinite(motion_noise)) bad("motion_noise", motion_noise, "finite and >= 0");
+  else if (!std::isnan(vertical_motion_noise) && (!(vertical_motion_noise >= 0.0) || !std::isfinite(vertical_motion_noise)))
+    bad("vertical_motion_noise", vertical_motion_noise, "NaN (same as motion_noise) or finite and >= 0");
+  else if (imm && (!(imm_manoeuvre_motion_noise >= 0.0) || !std::isfinite(imm_manoeuvre_motion_noise)))
+    bad("imm_manoeuvre_motion_noise", imm_manoeuvre_motion_noise, "finite and >= 0");
+  else if (imm && !(imm_straight_sojourn_s > 0.0 && std::isfinite(imm_straight_sojourn_s)))
+    bad("imm_straight_sojourn_s", imm_straight_sojourn_s, "finite and > 0");
+  else if (imm && !(imm_manoeuvre_sojourn_s > 0.0 && std::isfinite(imm_manoeuvre_sojourn_s)))
+    bad("imm_manoeuvre_sojourn_s", imm_manoeuvre_sojourn_s, "finite and > 0");
   else if (!(gate_probability > 0.0 && gate_probability < 1.0)) bad("gate_probability", gate_probability, "in (0, 1)");
   else if (!(history_s >= 0.0) || !std::isfinite(history_s)) bad("history_s", history_s, "finite and >= 0");
   else if (max_checkpoints < 2) bad("max_checkpoints", max_checkpoints, ">= 2");
@@ -67,9 +75,26 @@ const char* to_string(TrackStatus s) {
   return "?";
 }
 
-Tracker::Tracker(const TrackerConfig& config) : config_(config) {
-  if (const std::string err = config_.check(); !err.empty()) throw std::invalid_argument(err);
-  filter_ = make_filter(config_.filter, make_motion_model(config_.motion, config_.motion_noise), config_.ekf);
+namespace {
+// The tracker's filter: one mode (the plain EKF/UKF) or the two-mode IMM of the config.
+ImmFilter make_tracker_filter(const TrackerConfig& c) {
+  if (const std::string err = c.check(); !err.empty()) throw std::invalid_argument(err);
+  auto motion = [&](double q) -> std::unique_ptr<MotionModel> {
+    if (c.motion == MotionModelKind::kNearlyConstantVelocity && !std::isnan(c.vertical_motion_noise))
+      return std::make_unique<NearlyConstantVelocityModel>(q, c.vertical_motion_noise);
+    return make_motion_model(c.motion, q);
+  };
+  std::vector<std::unique_ptr<StateFilter>> models;
+  models.push_back(make_filter(c.filter, motion(c.motion_noise), c.ekf));
+  if (!c.imm) return ImmFilter(std::move(models), ModeVector::Constant(1, 1.0), ModeVector::Constant(1, 1.0));
+  models.push_back(make_filter(c.filter, motion(c.imm_manoeuvre_motion_noise), c.ekf));
+  ModeVector sojourn(2);
+  sojourn << c.imm_straight_sojourn_s, c.imm_manoeuvre_sojourn_s;
+  return ImmFilter(std::move(models), sojourn, stationary_mode_probabilities(sojourn));
+}
+}  // namespace
+
+Tracker::Tracker(const TrackerConfig& config) : config_(config), filter_(make_tracker_filter(config)) {
   pending_.reserve(static_cast<std::size_t>(config_.max_pending_measurements));
   incoming_.reserve(static_cast<std::size_t>(config_.max_pending_measurements));
   history_.reserve(static_cast<std::size_t>(config_.max_history_measurements));
@@ -82,7 +107,7 @@ Tracker::Tracker(const TrackerConfig& config) : config_(config) {
 }
 
 Tracker::Tracker(const Tracker& o)
-    : config_(o.config_), filter_(o.filter_->clone()), book_(o.book_), pending_(o.pending_), incoming_(o.incoming_),
+    : config_(o.config_), filter_(o.filter_), book_(o.book_), pending_(o.pending_), incoming_(o.incoming_),
       history_(o.history_), merged_(o.merged_), init_buffer_(o.init_buffer_), checkpoints_(o.checkpoints_),
       replay_times_(o.replay_times_), gate_(o.gate_), estimate_(o.estimate_), coast_(o.coast_), counters_(o.counters_),
       next_order_(o.next_order_), last_step_s_(o.last_step_s_) {
@@ -139,7 +164,7 @@ const TrackEstimate& Tracker::step(double now_s) {
   if (book_.status == TrackStatus::kTentative || book_.status == TrackStatus::kConfirmed) {
     process_active(now_s);
   } else {
-    if (book_.status == TrackStatus::kLost) filter_->predict(now_s);  // coast while lost
+    if (book_.status == TrackStatus::kLost) filter_.predict(now_s);  // coast while lost
     try_initiate(now_s);
   }
   trim_history(now_s);
@@ -148,7 +173,7 @@ const TrackEstimate& Tracker::step(double now_s) {
 }
 
 bool Tracker::start_from_cue(const StateVector& x, const StateMatrix& P, double time_s) {
-  if (!filter_->initialize(x, P, time_s)) return false;
+  if (!filter_.initialize(x, P, time_s)) return false;
   coast_.status = TrackStatus::kNone;
   ++counters_.initiations;
   ++estimate_.track_id;
@@ -156,7 +181,7 @@ bool Tracker::start_from_cue(const StateVector& x, const StateMatrix& P, double 
   checkpoints_.clear();
   history_.clear();
   init_buffer_.clear();
-  checkpoints_.push_back(Checkpoint{time_s, filter_->state(), filter_->covariance(), book_});
+  push_checkpoint();
   last_step_s_ = std::max(last_step_s_, time_s);
   refresh_estimate();
   return true;
@@ -164,34 +189,35 @@ bool Tracker::start_from_cue(const StateVector& x, const StateMatrix& P, double 
 
 void Tracker::refresh_estimate() {
   estimate_.status = book_.status;
-  estimate_.time_s = filter_->time_s();
-  estimate_.x = filter_->state();
-  estimate_.P = filter_->covariance();
+  estimate_.time_s = filter_.time_s();
+  estimate_.x = filter_.state();
+  estimate_.P = filter_.covariance();
   estimate_.last_update_s = book_.last_update_s;
   if (book_.status == TrackStatus::kConfirmed) coast_.status = TrackStatus::kNone;  // the fall-back is no longer needed
 }
 
 void Tracker::remember_coast() {
-  coast_ = TrackEstimate{TrackStatus::kLost, filter_->time_s(), filter_->state(), filter_->covariance(),
+  coast_ = TrackEstimate{TrackStatus::kLost, filter_.time_s(), filter_.state(), filter_.covariance(),
                          book_.last_update_s, estimate_.track_id};
+  coast_mu_ = filter_.mode_probabilities();
 }
 
 TrackEstimate Tracker::reported_estimate() const {
   if (book_.status == TrackStatus::kConfirmed || book_.status == TrackStatus::kLost) return estimate_;
   if (coast_.status == TrackStatus::kNone) return TrackEstimate{};
   // Coast the stored track to the last step time, as the filter coasts a lost track (predict only).
-  const MotionModel& m = filter_->motion_model();
+  // (IMM: with the mode probabilities kept, sum_j mu_j Q_j.)
   const double dt = std::max(0.0, last_step_s_ - coast_.time_s);
-  const StateMatrix F = m.transition(dt);
+  const StateMatrix F = filter_.transition(dt);
   TrackEstimate r = coast_;
   r.time_s = coast_.time_s + dt;
   r.x = F * coast_.x;
-  r.P = F * coast_.P * F.transpose() + m.process_noise(dt);
+  r.P = F * coast_.P * F.transpose() + filter_.process_noise(dt, coast_mu_);
   return r;
 }
 
 void Tracker::process_active(double now_s) {
-  const double t_filter = filter_->time_s();
+  const double t_filter = filter_.time_s();
   // A measurement is late if the last checkpoint (the filter time at the start of this step) already
   // covers its time: it must go in before that checkpoint.
   auto is_late = [&](const Entry& e) { return e.z.time_s <= t_filter + kTimeEps_s; };
@@ -252,8 +278,8 @@ void Tracker::process_active(double now_s) {
 
 void Tracker::replay(std::size_t j, double now_s) {
   ++counters_.refilters;
-  const Checkpoint cp = checkpoints_[j];
-  filter_->initialize(cp.x, cp.P, cp.time_s);
+  const Checkpoint& cp = checkpoints_[j];
+  filter_.restore(cp.filter);
   book_ = cp.book;
   replay_times_.clear();
   for (std::size_t k = j + 1; k < checkpoints_.size(); ++k) replay_times_.push_back(checkpoints_[k].time_s);
@@ -301,7 +327,7 @@ void Tracker::replay(std::size_t j, double now_s) {
 
 void Tracker::process_frame(std::span<const Entry> frame) {
   const double t = frame.front().z.time_s;
-  if (t > filter_->time_s() && !filter_->predict(t)) {
+  if (t > filter_.time_s() && !filter_.predict(t)) {
     counters_.filter_refused += frame.size();
     return;
   }
@@ -323,7 +349,7 @@ void Tracker::process_frame(std::span<const Entry> frame) {
   if (frame.front().preassociated) {
     bool any = false;
     for (const Entry& e : frame)
-      if (filter_->update(e.z) == UpdateStatus::kApplied) {
+      if (filter_.update(e.z) == UpdateStatus::kApplied) {
         accept(e);
         any = true;
       }
@@ -335,7 +361,7 @@ void Tracker::process_frame(std::span<const Entry> frame) {
   double best_d2 = 0.0;
   Innovation inn;
   for (std::size_t k = 0; k < frame.size(); ++k) {
-    if (filter_->innovation(frame[k].z, inn) != UpdateStatus::kApplied) continue;
+    if (filter_.innovation(frame[k].z, inn) != UpdateStatus::kApplied) continue;
     if (inn.mahalanobis2 <= gate_threshold(inn.dim) && (best == frame.size() || inn.mahalanobis2 < best_d2)) {
       best = k;
       best_d2 = inn.mahalanobis2;
@@ -343,7 +369,7 @@ void Tracker::process_frame(std::span<const Entry> frame) {
   }
   counters_.false_alarms += frame.size() - (best == frame.size() ? 0 : 1);
   if (best == frame.size()) return;
-  if (filter_->update(frame[best].z) != UpdateStatus::kApplied) {
+  if (filter_.update(frame[best].z) != UpdateStatus::kApplied) {
     ++counters_.filter_refused;
     return;
   }
@@ -354,7 +380,7 @@ void Tracker::process_frame(std::span<const Entry> frame) {
 }
 
 void Tracker::close_step(double t_s) {
-  if (t_s > filter_->time_s()) filter_->predict(t_s);
+  if (t_s > filter_.time_s()) filter_.predict(t_s);
   // A missed step: at least half of the step's frames (sensor, time) found no detection inside the
   // gate. Not only "none associated": a track that has left the target can keep one or two sensors'
   // detections inside the gate, those whose line of sight is across the error (a range does not see
@@ -391,7 +417,7 @@ void Tracker::close_step(double t_s) {
     return;
   }
   if (book_.status == TrackStatus::kConfirmed) {
-    const double pos_sigma = std::sqrt(filter_->covariance().topLeftCorner<3, 3>().trace());
+    const double pos_sigma = std::sqrt(filter_.covariance().topLeftCorner<3, 3>().trace());
     if (t_s - book_.last_update_s > config_.lost_after_s || !(pos_sigma <= config_.max_position_sigma_m)) {
       ++counters_.losses;
       book_.status = TrackStatus::kLost;
@@ -401,15 +427,23 @@ void Tracker::close_step(double t_s) {
       return;
     }
   }
-  const double z = filter_->state()(2);
+  const double z = filter_.state()(2);
   if (z < config_.min_altitude_m || z > config_.max_altitude_m) {
     RowJacobian a = RowJacobian::Zero();
     a(2) = 1.0;
     const double edge = z < config_.min_altitude_m ? config_.min_altitude_m : config_.max_altitude_m;
-    filter_->project_onto_constraint(a, edge);
+    filter_.project_onto_constraint(a, edge);
   }
   if (checkpoints_.size() >= static_cast<std::size_t>(config_.max_checkpoints)) checkpoints_.erase(checkpoints_.begin());
-  checkpoints_.push_back(Checkpoint{filter_->time_s(), filter_->state(), filter_->covariance(), book_});
+  push_checkpoint();
+}
+
+void Tracker::push_checkpoint() {
+  checkpoints_.emplace_back();
+  Checkpoint& cp = checkpoints_.back();
+  cp.time_s = filter_.time_s();
+  filter_.save(cp.filter);
+  cp.book = book_;
 }
 
 void Tracker::coast_from_last_position() {
@@ -417,14 +451,14 @@ void Tracker::coast_from_last_position() {
   // the initiation prior (zero mean, init_speed_sigma_mps per axis, uncorrelated with the position),
   // so the coasting estimate stays where the target was last known and its covariance grows with the
   // prior speed, instead of flying off along a wrong velocity.
-  StateVector x = filter_->state();
-  StateMatrix P = filter_->covariance();
+  StateVector x = filter_.state();
+  StateMatrix P = filter_.covariance();
   x.tail<3>().setZero();
   P.topRightCorner<3, 3>().setZero();
   P.bottomLeftCorner<3, 3>().setZero();
   P.bottomRightCorner<3, 3>() =
       config_.init_speed_sigma_mps * config_.init_speed_sigma_mps * Eigen::Matrix3d::Identity();
-  filter_->initialize(x, P, filter_->time_s());
+  filter_.initialize(x, P, filter_.time_s());
 }
 
 void Tracker::drop_track() {
@@ -595,13 +629,13 @@ void Tracker::try_initiate(double now_s) {
   // confirmed (reported_estimate()).
   if (book_.status == TrackStatus::kLost) remember_coast();
   // Start the track at the fix time; the buffer's newer measurements are processed as this step's.
-  if (!filter_->initialize(best->x, best->P, best->t0)) return;
+  if (!filter_.initialize(best->x, best->P, best->t0)) return;
   ++counters_.initiations;
   ++estimate_.track_id;
   book_ = Bookkeeping{config_.confirm_hits <= 1 ? TrackStatus::kConfirmed : TrackStatus::kTentative, 1, best->t0};
   checkpoints_.clear();
   history_.clear();
-  checkpoints_.push_back(Checkpoint{best->t0, best->x, best->P, book_});
+  push_checkpoint();
   incoming_.clear();
   for (const Entry& e : init_buffer_) {
     if (e.z.time_s > best->t0 + kTimeEps_s) {

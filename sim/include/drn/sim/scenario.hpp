@@ -18,10 +18,11 @@
 //   error 0.1 m/s, bearing = azimuth AND elevation (each 10 deg), maximum detection range 300 m, UAV
 //   speed <= 5 m/s, acceleration <= 2 m/s^2, altitude 35..60 m, separation 5 m, building clearance 3 m,
 //   fixed radars on a 45 m hexagon of 25 m masts, the terrestrial radar on a 6 m mast 60 m south of the
-//   district, fixed radars sharing over the same 100 m single-hop radio, tracker NCV q = 0.02 m^2/s^3,
+//   district, fixed radars sharing over the same 100 m single-hop radio, tracker IMM (NCV modes, q 0.002 / 0.1 m^2/s^3, vertical 0.001),
 //   target altitude band 0..35 m, a confirmed track lost after 15 s without update.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -147,11 +148,32 @@ struct NetworkSettings {
 
 struct TrackerSettings {
   std::string filter = "ekf";          ///< "ekf" (article) or "ukf"
-  /// NCV acceleration PSD per axis, matched to the target's turns (chosen): turning at its rate limit
-  /// (8 deg/s at 1.5 m/s, a = 0.21 m/s^2) the target's per-axis |dv|^2 / (2 dt) is 0.022, and it turns
-  /// in 63 % of the scored slots of the default scenario. The path's mean, 0.0073, left the filters
-  /// overconfident in the turns (NEES 9-15 with 0.01; 6-9 with 0.02, 20 runs).
-  double motion_noise_m2_per_s3 = 0.02;
+  /// Motion model (chosen): the two-mode IMM (tracking/imm.hpp), because the target flies straight
+  /// stretches and turns (measured on the default scenario's paths, 20 runs: a heading change above
+  /// 3 deg in 33.5 % of the slots, turn episodes of 4.1 slots and straight ones of 8.1 on average),
+  /// and one NCV model either lags in the turns (low q) or is noisy on the straights (high q).
+  /// "ncv": one nearly-constant-velocity model with motion_noise_m2_per_s3 (the default until
+  /// session 5 was "ncv" with 0.02, isotropic).
+  std::string model = "imm";
+  /// Horizontal acceleration PSD of the NCV model, or of the IMM's straight-flight mode: the heading
+  /// noise alone (target.heading_noise_rad_per_sqrt_s = 0.03 at 1.5 m/s) diffuses the velocity
+  /// across the track at v^2 sigma^2 = 0.002 m^2/s^3.
+  double motion_noise_m2_per_s3 = 0.002;
+  /// The IMM's manoeuvre mode: a turn at the 8 deg/s rate limit (a = 0.21 m/s^2) over a typical turn
+  /// episode of T ~ 4 s changes the velocity by a T ~ 0.84 m/s, i.e. |dv|^2 / T ~ 0.18 m^2/s^3 over
+  /// the two horizontal axes, ~0.1 per axis.
+  double imm_manoeuvre_noise_m2_per_s3 = 0.1;
+  /// Mean sojourn times of the two modes (s): the measured episode lengths above (the chain's
+  /// stationary manoeuvre probability 4 / 12 = 0.33 is the measured turning share).
+  double imm_straight_sojourn_s = 8.0;
+  double imm_manoeuvre_sojourn_s = 4.0;
+  /// Vertical acceleration PSD (m^2/s^3) of every mode: the drones of interest hold their altitude
+  /// (the simulated target flies level), so the vertical velocity is a slow random walk of about
+  /// 0.1 m/s over 10 s (sqrt(q_z) = 0.03 m/s per sqrt(s)), not the horizontal turns' noise. It
+  /// mattered: with the isotropic q = 0.02 the vertical velocity error was 0.2-0.4 m/s of the 1.0-1.2
+  /// m/s of range-only and bearing-only tracking (20 runs). NaN (absent in the JSON): the same as the
+  /// horizontal PSD.
+  double vertical_motion_noise_m2_per_s3 = 0.001;
   /// Cued start (article: "prior information ... at time instant 0, for instance at the output of the
   /// detection process"): every node starts at t = 0 with a track drawn around the true initial state,
   /// position sigma cue_position_sigma_m per axis, velocity zero-mean with sigma speed/sqrt(2) per

@@ -79,7 +79,9 @@ class StateFilter {
 
   /// Validates z, predicts to z.time_s if it is later than the filter time, then updates.
   /// z.time_s earlier than the filter time (by more than 1 us) is refused with kOutOfOrder.
-  UpdateStatus update(const RadarMeasurement& z);
+  /// If `used` is given and the update is applied, it receives the innovation at the prior (the
+  /// joint one, also for the staged EKF update): what the IMM's model likelihood needs.
+  UpdateStatus update(const RadarMeasurement& z, Innovation* used = nullptr);
 
   /// Moves the mean onto the plane a x = value along P a^T (the covariance-weighted projection of
   /// constrained Kalman filtering: correlated components follow), keeping P (conservative: the

@@ -28,18 +28,25 @@ class MotionModel {
 /// re-filter relies on). Physical choice: a target that changes its velocity by about dv (m/s) over a
 /// manoeuvre time T (s) has q ~ dv^2 / T; the velocity random-walk density sigma (m/s per sqrt(s))
 /// of the same process is sqrt(q).
+/// The vertical axis may have its own PSD q_z (default: q): a drone that holds its altitude accelerates
+/// vertically far less than it does horizontally when it turns, and a q_z near 0 lets the filter
+/// average the vertical velocity down (exact discretisation per axis, still time-consistent).
 class NearlyConstantVelocityModel final : public MotionModel {
  public:
   /// Precondition: accel_psd_m2_per_s3 >= 0 and finite (throws std::invalid_argument otherwise).
   explicit NearlyConstantVelocityModel(double accel_psd_m2_per_s3);
+  /// Horizontal (east, north) PSD q and vertical PSD q_z; both >= 0 and finite.
+  NearlyConstantVelocityModel(double accel_psd_m2_per_s3, double vertical_accel_psd_m2_per_s3);
   StateMatrix transition(double dt_s) const override;
   StateMatrix process_noise(double dt_s) const override;
   std::unique_ptr<MotionModel> clone() const override;
   const char* name() const override { return "ncv"; }
   double accel_psd_m2_per_s3() const { return q_; }
+  double vertical_accel_psd_m2_per_s3() const { return q_z_; }
 
  private:
-  double q_;  ///< acceleration PSD (m^2/s^3)
+  double q_;    ///< horizontal acceleration PSD (m^2/s^3)
+  double q_z_;  ///< vertical acceleration PSD (m^2/s^3)
 };
 
 /// Random walk (the article's target model, a discrete velocity random walk): at the start of each

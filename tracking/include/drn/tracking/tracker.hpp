@@ -31,15 +31,22 @@
 // a few slots the history holds a few dozen measurements. The OOSM formulas are single-lag, EKF-only
 // approximations that would save little at this size.
 //
+// Filter: an ImmFilter (imm.hpp). With TrackerConfig::imm false it has one mode and is the plain
+// EKF/UKF bit for bit; with imm true, two NCV modes (straight flight, manoeuvre). Gating uses the
+// innovation of its combined estimate (why: imm.hpp); the checkpoints hold every mode's state and
+// the mode probabilities, so the re-filter still equals in-order filtering (tested).
+//
 // Invalid measurements (NaN/inf values, non-positive variances, ...) are rejected at add() and counted;
 // they never reach the filter. Nothing here throws after construction.
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "drn/tracking/filter.hpp"
+#include "drn/tracking/imm.hpp"
 #include "drn/tracking/motion_models.hpp"
 #include "drn/tracking/radar_measurement.hpp"
 
@@ -78,6 +85,16 @@ struct TrackerConfig {
   /// 0 disables the rule.
   int drop_after_missed_steps = 3;
   EkfOptions ekf;                   ///< second-order terms and staged Doppler (filter.hpp)
+  /// Vertical acceleration PSD of the NCV model(s) (m^2/s^3); NaN: motion_noise (isotropic).
+  double vertical_motion_noise = std::numeric_limits<double>::quiet_NaN();
+  /// Interacting multiple model (imm.hpp) with two NCV modes: straight flight with q = motion_noise
+  /// and manoeuvres with q = imm_manoeuvre_motion_noise (both with vertical_motion_noise vertically),
+  /// mean sojourn times imm_straight_sojourn_s and imm_manoeuvre_sojourn_s, starting from the chain's
+  /// stationary probabilities. false: one model (motion, motion_noise), the plain EKF/UKF.
+  bool imm = false;
+  double imm_manoeuvre_motion_noise = 0.2;
+  double imm_straight_sojourn_s = 20.0;
+  double imm_manoeuvre_sojourn_s = 8.0;
   /// Altitude band of the targets of interest (m, ENU up). At the end of every step an estimate
   /// outside the band is projected onto its edge (StateFilter::project_onto_constraint: an inequality
   /// constraint, active only when violated, covariance kept). Why: ranges from radars flying in one
@@ -159,8 +176,8 @@ class Tracker {
   TrackEstimate reported_estimate() const;
   const TrackerCounters& counters() const { return counters_; }
   const TrackerConfig& config() const { return config_; }
-  /// The filter (meaningful while a track exists).
-  const StateFilter& filter() const { return *filter_; }
+  /// The filter (meaningful while a track exists): an IMM, with one mode unless config().imm.
+  const ImmFilter& filter() const { return filter_; }
 
  private:
   struct Bookkeeping {
@@ -173,10 +190,10 @@ class Tracker {
   };
   struct Checkpoint {
     double time_s = 0.0;
-    StateVector x;
-    StateMatrix P;
+    ImmSnapshot filter;  ///< every mode's state and the mode probabilities
     Bookkeeping book;
   };
+  void push_checkpoint();
   struct Entry {
     RadarMeasurement z;
     std::uint64_t order = 0;     ///< arrival order, for a deterministic sort
@@ -197,7 +214,7 @@ class Tracker {
   double gate_threshold(int dim) const { return gate_[static_cast<std::size_t>(dim)]; }
 
   TrackerConfig config_;
-  std::unique_ptr<StateFilter> filter_;
+  ImmFilter filter_;
   Bookkeeping book_;
   std::vector<Entry> pending_;      ///< added, not yet processed
   std::vector<Entry> incoming_;     ///< this step's measurements (scratch)
@@ -211,6 +228,7 @@ class Tracker {
   // The last confirmed track after its loss, coasting (reported_estimate()): status kLost from a loss
   // until a track is confirmed again, kNone otherwise.
   TrackEstimate coast_;
+  ModeVector coast_mu_;  ///< mode probabilities of coast_ (its prediction's process noise)
   TrackerCounters counters_;
   std::uint64_t next_order_ = 0;
   double last_step_s_ = -1e300;
