@@ -57,6 +57,15 @@ void BM_Cfar(benchmark::State& state, drn::CfarKind kind, Cube c) {
   run_cfar(state, c, p);
 }
 
+// The same with the baseline-ISA row kernels (CfarParams::Kernels::kPortable): BM_Cfar / this is what
+// the AVX-512 copy buys, read within one binary.
+void BM_CfarPortable(benchmark::State& state, drn::CfarKind kind, Cube c) {
+  drn::CfarParams p;
+  p.kind = kind;
+  p.kernels = drn::CfarParams::Kernels::kPortable;
+  run_cfar(state, c, p);
+}
+
 void BM_CfarSweep(benchmark::State& state, drn::CfarKind kind) {
   drn::CfarParams p;
   p.kind = kind;
@@ -82,6 +91,7 @@ DRN_CFAR_KIND(ca, K::kCellAveraging);
 DRN_CFAR_KIND(go, K::kGreatestOf);
 DRN_CFAR_KIND(so, K::kSmallestOf);
 DRN_CFAR_KIND(os, K::kOrderStatistic);
+BENCHMARK_CAPTURE(BM_CfarPortable, ca/awr1843, K::kCellAveraging, Cube::kAwr1843)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_CfarSweepDoppler, os, K::kOrderStatistic)
     ->ArgName("train")->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Arg(16)->Arg(24)->Unit(benchmark::kMicrosecond);
 

@@ -46,9 +46,11 @@ void BM_BareDopplerFft(benchmark::State& state, Cube c) {
 
 // ---- range-Doppler stages ----------------------------------------------------------------------
 
-std::unique_ptr<drn::RangeDopplerProcessor> make_rd(Cube c, bool clutter) {
+std::unique_ptr<drn::RangeDopplerProcessor> make_rd(
+    Cube c, bool clutter, drn::RangeDopplerConfig::Kernels kernels = drn::RangeDopplerConfig::Kernels::kFastest) {
   drn::RangeDopplerConfig rc = drn::RangeDopplerConfig::from_radar(drn::bench::radar(c));
   rc.clutter_removal = clutter;
+  rc.kernels = kernels;
   rc.rigor = drn::FftPlanRigor::kMeasure;
   rc.wisdom_file = drn::bench::bench_wisdom_file();
   return drn::make_range_doppler_processor(rc);
@@ -103,8 +105,9 @@ void BM_NonCoherentIntegration(benchmark::State& state, Cube c) {
 }
 
 // Range + Doppler stages (RangeDopplerProcessor::run), without and with clutter removal.
-void range_doppler(benchmark::State& state, Cube c, bool clutter) {
-  auto rd = make_rd(c, clutter);
+void range_doppler(benchmark::State& state, Cube c, bool clutter,
+                   drn::RangeDopplerConfig::Kernels kernels = drn::RangeDopplerConfig::Kernels::kFastest) {
+  auto rd = make_rd(c, clutter, kernels);
   drn::RangeDopplerPower power;
   const drn::FrameCube& f = drn::bench::frame(c);
   rd->run(f, power);
@@ -116,6 +119,11 @@ void range_doppler(benchmark::State& state, Cube c, bool clutter) {
 }
 void BM_RangeDoppler(benchmark::State& state, Cube c) { range_doppler(state, c, false); }
 void BM_RangeDopplerClutter(benchmark::State& state, Cube c) { range_doppler(state, c, true); }
+// The same with the baseline-ISA copy/transpose/power kernels (RangeDopplerConfig::Kernels::kPortable):
+// BM_RangeDopplerClutter / this is what the AVX-512 clones buy, read within one binary.
+void BM_RangeDopplerClutterPortable(benchmark::State& state, Cube c) {
+  range_doppler(state, c, true, drn::RangeDopplerConfig::Kernels::kPortable);
+}
 
 // ---- angle estimation ----------------------------------------------------------------------------
 
@@ -211,6 +219,7 @@ DRN_BENCH_BOTH(BM_DopplerStageClutter);
 DRN_BENCH_BOTH(BM_NonCoherentIntegration);
 DRN_BENCH_BOTH(BM_RangeDoppler);
 DRN_BENCH_BOTH(BM_RangeDopplerClutter);
+BENCHMARK_CAPTURE(BM_RangeDopplerClutterPortable, awr1843, Cube::kAwr1843)->Unit(benchmark::kMicrosecond);
 DRN_BENCH_BOTH(BM_AngleEstimation);
 DRN_BENCH_BOTH(BM_Frame);
 DRN_BENCH_BOTH(BM_FrameClutter);
