@@ -181,13 +181,14 @@ DRN_INLINE F fma_v(F a, F b, F c) {
 /// The constants of box_muller for one noise level, each ln coefficient times -sigma^2 (rounded to
 /// float once, by the same scalar operations in every clone).
 struct NoiseCoeffs {
-  float p[11];        ///< -sigma^2 x (P's nine coefficients from the highest degree, -1/2, 1)
+  float p[9];         ///< -sigma^2 x (h's coefficients of t^0 .. t^8)
   float ln2;          ///< -sigma^2 ln 2
   explicit NoiseCoeffs(float sigma) {
-    static constexpr float kLnPoly[11] = {0.0669810399f, -0.117820829f, 0.119732775f, -0.123918533f, 0.142045066f,
-                                          -0.166683421f, 0.200030118f,  -0.250000149f, 0.333332956f, -0.5f, 1.0f};
+    // h(t) ~ ln(1 + t) / t on [sqrt(1/2) - 1, sqrt(2) - 1]: 1 fixed, the other eight fitted (below).
+    static constexpr float kLnPoly[9] = {1.0f,           -0.499999821f, 0.333339334f, -0.250025839f, 0.199634761f,
+                                         -0.165517941f,  0.148837f,     -0.144268423f, 0.0897943452f};
     const float s2 = sigma * sigma;
-    for (std::size_t k = 0; k < 11; ++k) p[k] = -s2 * kLnPoly[k];
+    for (std::size_t k = 0; k < 9; ++k) p[k] = -s2 * kLnPoly[k];
     ln2 = -s2 * 0.693147181f;
   }
 };
@@ -198,66 +199,68 @@ struct NoiseCoeffs {
 /// second draw, phi = (pi / 2) k' 2^-22 - pi / 4 in [-pi/4, pi/4) from its next 22 bits k', so
 /// theta is uniform on 2^24 points of the circle.
 /// ln u1 = e ln 2 + ln m with the mantissa m folded into [sqrt(1/2), sqrt(2)) and
-/// ln m = t (1 - t/2 + t^2 P(t)), t = m - 1 (exact), P of degree 8: a weighted least-squares fit on
-/// 400 Chebyshev nodes of [sqrt(1/2) - 1, sqrt(2) - 1], coefficients rounded to float; the rounded
-/// polynomial is within 5.6e-10 of ln(1 + t) on the whole interval (evaluated in double on 2e5
-/// points when it was fitted), below the float rounding of the result (~3e-8). The polynomial
-/// (Estrin's scheme) carries the factor -sigma^2 in its coefficients (NoiseCoeffs), so the square
-/// root gives the radius directly. -sigma^2 ln u1 >= 0 needs no clamp: for e = 0, t <= 0 and the factor is
-/// negative; for e <= -1, |e ln 2| >= 0.69 exceeds |ln m| <= 0.35. No division.
-/// cos/sin of phi by Taylor series to phi^8 / phi^9 (truncation < 2.5e-8 / 1.8e-9 at |phi| = pi/4);
-/// the quadrant turn (c, s) -> (-s, c) -> (-c, -s) -> (s, -c) is a swap and two sign flips on the
+/// ln m = t h(t), t = m - 1 (exact), h of degree 8 with h(0) = 1: the other eight coefficients
+/// fitted to ln(1 + t) / t on [sqrt(1/2) - 1, sqrt(2) - 1] by least squares on 400 Chebyshev nodes,
+/// reweighted towards the minimax fit (Lawson), in 40-digit arithmetic, then rounded to float; the
+/// rounded polynomial's t h(t) is within 4.1e-8 relative of ln(1 + t) on the whole interval
+/// (evaluated on 2e4 points in 40 digits), i.e. 2e-8 relative in the radius: of the order of the
+/// float rounding of the result (6e-8). The polynomial (Estrin's scheme) carries the factor
+/// -sigma^2 in its coefficients (NoiseCoeffs), so the square root gives the radius directly.
+/// -sigma^2 ln u1 >= 0 needs no clamp: for e = 0, t <= 0 and the factor is negative; for
+/// e <= -1, |e ln 2| >= 0.69 exceeds |ln m| <= 0.35. No division.
+/// cos phi = 1 + phi^2 C(phi^2), C of degree 2, and sin phi = phi + phi^3 S(phi^2), S of degree 2,
+/// fitted the same way on [0, pi/4] (C to cos, S to sin(x)/x with the constant 1 fixed): within
+/// 3.9e-8 (cos) and 4.3e-9 (sin) of the functions, the same order as the float rounding (and as the
+/// Taylor series to phi^8 / phi^9 used before, one multiply-add more each).
+/// The quadrant turn (c, s) -> (-s, c) -> (-c, -s) -> (s, -c) is a swap and two sign flips on the
 /// bits (exact). Every polynomial step is a fused multiply-add. Branch-free. The radius is cut at
-/// sqrt(24 ln 2) = 4.08 sigma (u1 >= 2^-24), probability 2^-24 per sample. (Until 2026-12 the angle
-/// was theta = 4 phi with two double-angle steps and the radius was scaled by sigma afterwards: six
-/// more multiplies per sample, other bits; before that a division-based atanh series for ln.)
+/// sqrt(24 ln 2) = 4.08 sigma (u1 >= 2^-24), probability 2^-24 per sample. (Until 2026-12 h had
+/// degree 10 with its first two coefficients fixed, the Taylor series had one term more each and
+/// the mantissa fold took nine integer operations instead of four: other bits. Before that the
+/// angle was theta = 4 phi with two double-angle steps and the radius was scaled by sigma
+/// afterwards, and before that a division-based atanh series for ln.)
 template <class F, class I, class U>
 DRN_INLINE void box_muller(U a, U b, const NoiseCoeffs& c, F& zr, F& zi) {
-  // float(k + 1) is exact (k + 1 <= 2^24); its bits give e and m of u1 = (k + 1) 2^-24 directly
-  // (the 2^-24 is the -24 in e). m folded into [sqrt(1/2), sqrt(2)) with integer ops on the bits
-  // (halving m is subtracting one from its exponent field).
+  // float(k + 1) is exact (k + 1 <= 2^24); its bits give e and m of u1 = (k + 1) 2^-24 directly.
+  // The fold by one subtraction (as in musl's logf): bits - bits(m_lo), m_lo = 0x3F3504F4 the
+  // float just above sqrt(1/2), has in its exponent field the exponent e of u1 = m 2^e with m in
+  // [m_lo, 2 m_lo) and in its mantissa field the offset of m's bits from m_lo's. The 2^-24 of u1
+  // is folded into the subtracted constant (24 << 23): e = ix >> 23 (arithmetic) directly.
   const F k1 = __builtin_convertvector((I)((a >> 8) + 1u), F);
-  const I bits = (I)k1;
-  const I mant = bits & 0x007FFFFF;
-  // m > sqrt(2) (0x3FB504F3): all ones (-1) or 0, by an arithmetic shift rather than a vector
-  // comparison (which GCC 12 does not always keep in vector registers).
-  const I big = (0x003504F3 - mant) >> 31;
-  const I e = ((bits >> 23) - (127 + 24)) - big;
-  const F m = (F)((mant | 0x3F800000) - (big & 0x00800000));
+  const I ix = (I)k1 - (0x3F3504F4 + (24 << 23));
+  const I e = ix >> 23;
+  const F m = (F)((ix & 0x007FFFFF) + 0x3F3504F4);
   const F t = m - 1.0f;  // exact (Sterbenz: m in [1/2, 2])
-  // h(t) = sum_k p[10 - k] t^k by Estrin's scheme (pairs, then t^2, t^4, t^8): a dependency chain
-  // of 4 multiply-adds instead of Horner's 10, which had kept the out-of-order window full.
-  auto cst = [&c](std::size_t k) { return F{} + c.p[10 - k]; };  // coefficient of t^k
+  // h(t) = sum_k p[k] t^k by Estrin's scheme (pairs, then t^2, t^4, t^8): a dependency chain of 4
+  // multiply-adds instead of Horner's 8.
+  auto cst = [&c](std::size_t k) { return F{} + c.p[k]; };  // coefficient of t^k
   const F t2 = t * t;
   const F t4 = t2 * t2;
   const F t8 = t4 * t4;
   const F e0 = fma_v(cst(1), t, cst(0)), e1 = fma_v(cst(3), t, cst(2)), e2 = fma_v(cst(5), t, cst(4));
-  const F e3 = fma_v(cst(7), t, cst(6)), e4 = fma_v(cst(9), t, cst(8));
+  const F e3 = fma_v(cst(7), t, cst(6));
   const F d0 = fma_v(fma_v(e3, t2, e2), t4, fma_v(e1, t2, e0));  // degrees 0..7
-  const F d1 = fma_v(cst(10), t2, e4);                            // degrees 8..10, over t^8
-  const F h = fma_v(d1, t8, d0);
+  const F h = fma_v(cst(8), t8, d0);
   const F r2 = fma_v(__builtin_convertvector(e, F), F{} + c.ln2, h * t);  // -sigma^2 ln u1
   F r;
   for (std::size_t k = 0; k < sizeof(F) / sizeof(float); ++k) r[k] = std::sqrt(r2[k]);  // sqrtps
   const F phi = fma_v(__builtin_convertvector((I)((b >> 8) & 0x003FFFFFu), F), F{} + 1.57079633f * 0x1.0p-22f,
                       F{} - 0.785398163f);
   const F p2 = phi * phi;
-  F q = fma_v(p2, F{} + 1.0f / 362880, F{} - 1.0f / 5040);
-  q = fma_v(p2, q, F{} + 1.0f / 120);
-  q = fma_v(p2, q, F{} - 1.0f / 6);
-  q = fma_v(p2, q, F{} + 1.0f);
-  const F sn = phi * q;
-  F cs = fma_v(p2, F{} + 1.0f / 40320, F{} - 1.0f / 720);
-  cs = fma_v(p2, cs, F{} + 1.0f / 24);
-  cs = fma_v(p2, cs, F{} - 0.5f);
+  F q = fma_v(p2, F{} - 0.000195172994f, F{} + 0.008332178f);
+  q = fma_v(p2, q, F{} - 0.166666552f);
+  const F sn = fma_v(phi * p2, q, phi);
+  F cs = fma_v(p2, F{} - 0.00135978241f, F{} + 0.041656293f);
+  cs = fma_v(p2, cs, F{} - 0.499998957f);
   cs = fma_v(p2, cs, F{} + 1.0f);
-  // Quadrant q = (bit 31, bit 30) of b: bit 30 swaps cos and sin, bit 31 flips the sign of the
-  // second part, bit 31 xor bit 30 that of the first.
+  // Quadrant q = (bit 31, bit 30) of b: bit 30 swaps cos and sin (by xor with their difference
+  // where it is set), bit 31 flips the sign of the second part, bit 31 xor bit 30 that of the first.
   const U b1 = b << 1;
   const I swap = (I)b1 >> 31;
   const I ci = (I)cs, si = (I)sn;
-  const I x = ((ci & ~swap) | (si & swap)) ^ (I)((b ^ b1) & 0x80000000u);
-  const I y = ((si & ~swap) | (ci & swap)) ^ (I)(b & 0x80000000u);
+  const I d = (ci ^ si) & swap;
+  const I x = (ci ^ d) ^ (I)((b ^ b1) & 0x80000000u);
+  const I y = (si ^ d) ^ (I)(b & 0x80000000u);
   zr = r * (F)x;
   zi = r * (F)y;
 }
@@ -435,14 +438,33 @@ DRN_INLINE void add_tones_body(float* re, float* im, std::size_t padded, const T
   }
 }
 
-/// The tones idx[0..count) of one row, in that order, T at a time (then one at a time).
+/// The tones idx[0..count) of one row, in that order, up to T at a time. With 32 vector registers
+/// (AVX-512) T = 4: 16 registers of lane state plus 8 of steps, and a row pass of 5, 6 or 7 tones
+/// is cut 3 + 2, 3 + 3, 4 + 3 rather than leaving one tone alone in a pass (two recurrence chains,
+/// latency-bound, and a whole load and store of the row for it). (Until 2026-12 T = 3, then one at
+/// a time: the default scene's 7 tones per row took 3 + 3 + 1.) The same sums in the same order
+/// whatever the cut, so the same bits.
 template <std::size_t W>
 DRN_INLINE void add_tones_list(float* re, float* im, std::size_t padded, const ToneView& view, const std::uint32_t* idx,
                                std::size_t count) {
-  constexpr std::size_t T = W == 16 ? 3 : 2;
   std::size_t i = 0;
-  for (; i + T <= count; i += T) add_tones_body<W, T>(re, im, padded, view, idx + i);
-  for (; i < count; ++i) add_tones_body<W, 1>(re, im, padded, view, idx + i);
+  if constexpr (W == 16) {
+    while (i < count) {
+      const std::size_t rest = count - i;
+      const std::size_t take = rest == 5 || rest == 6 ? 3 : std::min<std::size_t>(rest, 4);
+      switch (take) {
+        case 4: add_tones_body<W, 4>(re, im, padded, view, idx + i); break;
+        case 3: add_tones_body<W, 3>(re, im, padded, view, idx + i); break;
+        case 2: add_tones_body<W, 2>(re, im, padded, view, idx + i); break;
+        default: add_tones_body<W, 1>(re, im, padded, view, idx + i); break;
+      }
+      i += take;
+    }
+  } else {
+    constexpr std::size_t T = 2;
+    for (; i + T <= count; i += T) add_tones_body<W, T>(re, im, padded, view, idx + i);
+    for (; i < count; ++i) add_tones_body<W, 1>(re, im, padded, view, idx + i);
+  }
 }
 
 /// cos x and sin(x) / x from x^2 by their Taylor series to x^8 (Horner in x^2, products by the
@@ -556,10 +578,15 @@ DRN_INLINE void tone_steps_body(const double* w_re, const double* w_im, std::siz
     p[1] = C{loadv<D>(w_re + t0), loadv<D>(w_im + t0)};
     p[2] = mul(p[1], p[1]);
     p[3] = mul(p[2], p[1]);
+    // w^4 and w^8 themselves, not their products with p[0] = 1 (two complex products of sixteen
+    // per tone, whose results were the same values: x 1 - y 0 = x, x 0 + y 1 = y for finite x, y
+    // other than a zero part; until 2026-12 computed).
     const C w4 = mul(p[2], p[2]);
-    for (std::size_t k = 0; k < 4; ++k) p[4 + k] = mul(w4, p[k]);
+    p[4] = w4;
+    for (std::size_t k = 1; k < 4; ++k) p[4 + k] = mul(w4, p[k]);
     const C w8 = mul(w4, w4);
-    for (std::size_t k = 0; k < 8; ++k) p[8 + k] = mul(w8, p[k]);
+    p[8] = w8;
+    for (std::size_t k = 1; k < 8; ++k) p[8 + k] = mul(w8, p[k]);
     const std::size_t m = std::min(WD, n - t0);
     if constexpr (WD == 8) {
       // Transpose (k, tone) -> (tone, k) in registers: two 8 x 8 float transposes per part (k < 8,
@@ -595,7 +622,8 @@ DRN_INLINE void tone_steps_body(const double* w_re, const double* w_im, std::siz
           for (std::size_t k = 0; k < 8; ++k)
             rows[k] = __builtin_convertvector(part == 0 ? p[8 * half + k].re : p[8 * half + k].im, FH);
           transpose8(rows, cols);
-          for (std::size_t l = 0; l < m; ++l) storev(dst + (t0 + l) * kLanes + 8 * half, cols[l]);
+          // (All eight tones of the vector: the scratch is padded to whole vectors of 8 tones.)
+          for (std::size_t l = 0; l < WD; ++l) storev(dst + (t0 + l) * kLanes + 8 * half, cols[l]);
         }
       }
     } else {
@@ -617,6 +645,24 @@ DRN_INLINE void tone_steps_body(const double* w_re, const double* w_im, std::siz
     const C w16 = mul(w8, w8), w32 = mul(w16, w16), w64 = mul(w32, w32), wb = mul(w64, w64);
     const FH h16r = __builtin_convertvector(w16.re, FH), h16i = __builtin_convertvector(w16.im, FH);
     const FH h32r = __builtin_convertvector(w32.re, FH), h32i = __builtin_convertvector(w32.im, FH);
+    if constexpr (WD == 8) {
+      // (re16, im16, re32, im32) of tone l and (re, im) of w^128 by in-register interleaves and
+      // whole-vector stores (the scratch is padded to whole vectors of 8 tones) rather than 48
+      // lane extractions and scalar stores per 8 tones (until 2026-12). Data movement only.
+      const FH a0 = __builtin_shufflevector(h16r, h16i, 0, 8, 1, 9, 4, 12, 5, 13);  // tones 0, 1, 4, 5
+      const FH a1 = __builtin_shufflevector(h16r, h16i, 2, 10, 3, 11, 6, 14, 7, 15);  // tones 2, 3, 6, 7
+      const FH b0 = __builtin_shufflevector(h32r, h32i, 0, 8, 1, 9, 4, 12, 5, 13);
+      const FH b1 = __builtin_shufflevector(h32r, h32i, 2, 10, 3, 11, 6, 14, 7, 15);
+      float* dst = hw + 4 * t0;
+      storev(dst, __builtin_shufflevector(a0, b0, 0, 1, 8, 9, 2, 3, 10, 11));        // tones 0, 1
+      storev(dst + 8, __builtin_shufflevector(a1, b1, 0, 1, 8, 9, 2, 3, 10, 11));    // tones 2, 3
+      storev(dst + 16, __builtin_shufflevector(a0, b0, 4, 5, 12, 13, 6, 7, 14, 15)); // tones 4, 5
+      storev(dst + 24, __builtin_shufflevector(a1, b1, 4, 5, 12, 13, 6, 7, 14, 15)); // tones 6, 7
+      double* wb_out = reinterpret_cast<double*>(w_block + t0);  // std::complex<double>: (re, im)
+      storev(wb_out, __builtin_shufflevector(wb.re, wb.im, 0, 8, 1, 9, 2, 10, 3, 11));
+      storev(wb_out + 8, __builtin_shufflevector(wb.re, wb.im, 4, 12, 5, 13, 6, 14, 7, 15));
+      continue;
+    }
     for (std::size_t l = 0; l < m; ++l) {
       hw[4 * (t0 + l)] = h16r[l];
       hw[4 * (t0 + l) + 1] = h16i[l];
