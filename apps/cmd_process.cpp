@@ -17,9 +17,9 @@
 //    into one reused cube and process them, so one worker's reading overlaps the others' processing; the main thread
 //    writes the CSV rows in frame order as frames complete (a bounded ring of results).
 //  - The worker that processes frame 0 takes the plots' maps right after it; a separate thread
-//    draws and encodes the two PNGs, while the other frames are processed when the workers leave
-//    a core free (the plots' OpenCV renderer, a module, see plots.hpp, is then loaded on a thread
-//    of its own from the start), else after the last frame, so that they never slow the frames.
+//    draws and encodes the two PNGs (drn::image's rasteriser; no OpenCV is loaded) while the other
+//    frames are processed when the workers leave a core free, else after the last frame, so that
+//    they never slow the frames.
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -228,25 +228,13 @@ void run_process(const ProcessArgs& a) {
     throw InputError("--fft-plan '" + a.fft_plan + "': expected measure or estimate");
   // The plots (frame 0's maps, drawn and PNG-encoded) run alongside the workers only when a core is
   // left over for them. Otherwise they wait for the frames: on the 2-core development VM (a PVM
-  // guest) a plot thread and the renderer's loader beside one worker made its frames 1.05-1.7x
+  // guest) a plot thread and the (then OpenCV) renderer's loader beside one worker made its frames 1.05-1.7x
   // slower even on separate cores (their mmap/munmap/mprotect calls shoot down the TLB of every
   // core running the process, ~3 % of the worker's samples in pvm_irq_enable/pvm_flush_tlb_multi,
   // plus the shared L3), and two PNG threads beside it took a core from it (1.5-3x).
   const unsigned hw_threads = std::max(1u, std::thread::hardware_concurrency());
   const std::size_t requested_threads = a.threads == 0 ? hw_threads : static_cast<std::size_t>(a.threads);
   const bool plots_alongside = hw_threads > requested_threads + 1;
-  // OpenCV's libraries (the plots' renderer module) load on another core while this one plans and
-  // processes (with plots_alongside only; otherwise the first plot loads them after the frames); a
-  // failure to load is reported by the plot itself.
-  std::jthread renderer_loader;
-  if (a.plots && plots_alongside) {
-    renderer_loader = std::jthread([] {
-      try {
-        preload_plot_renderer();
-      } catch (...) {
-      }
-    });
-  }
   const std::optional<std::string> board = a.board.empty() ? std::nullopt : std::optional<std::string>(a.board);
   const RadarConfig radar = load_radar(a.radar, board);
 

@@ -196,6 +196,4 @@ void render_heatmap_png(const std::filesystem::path& path, std::span<const float
   if (std::fclose(f) != 0 || !ok) throw InputError("cannot write " + path.string());
 }
 
-void prepare_heatmap_palette() { (void)palette(); }
-
 }  // namespace drn

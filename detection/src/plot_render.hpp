@@ -38,7 +38,5 @@ inline int heatmap_level_viridis_entry(int level) {
 /// Draws and writes the PNG; arguments already validated by write_heatmap_png.
 void render_heatmap_png(const std::filesystem::path& path, std::span<const float> values_db, std::size_t rows,
                         std::size_t cols, const HeatmapAxes& axes, std::span<const PlotMarker> markers);
-/// Builds the palette (viridis levels and greys) now, once per process.
-void prepare_heatmap_palette();
 
 }  // namespace drn

@@ -11,8 +11,6 @@ namespace drn {
 
 std::vector<double> nice_ticks(double lo, double hi, int target) { return detail::nice_ticks_impl(lo, hi, target); }
 
-void preload_plot_renderer() { prepare_heatmap_palette(); }
-
 void write_heatmap_png(const std::filesystem::path& path, std::span<const float> values_db, std::size_t rows,
                        std::size_t cols, const HeatmapAxes& axes, std::span<const PlotMarker> markers) {
   if (rows == 0 || cols == 0 || values_db.size() != rows * cols)

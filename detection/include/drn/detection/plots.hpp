@@ -30,9 +30,6 @@ struct PlotMarker {
 void write_heatmap_png(const std::filesystem::path& path, std::span<const float> values_db, std::size_t rows,
                        std::size_t cols, const HeatmapAxes& axes, std::span<const PlotMarker> markers);
 
-/// Prepares the plots' palette now (thread-safe, once per process; well under a millisecond). Kept
-/// from when the renderer was an OpenCV module loaded here; nothing is loaded any more.
-void preload_plot_renderer();
 
 /// "Nice" tick positions (1, 2, 5 x 10^k steps) covering [lo, hi], about `target` of them.
 std::vector<double> nice_ticks(double lo, double hi, int target = 7);
