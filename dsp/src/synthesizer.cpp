@@ -4,9 +4,10 @@
 // a planar float buffer of Ns samples per RX channel. The tones (every scatterer x RX x TX antenna of
 // the slot) are then set up together: carrier phasor exp(j 2 pi f_a tau), beat step w and its
 // recurrence steps (w^k, k < 16; w^16, w^32; w^128) for all of them in vectorised double-precision
-// passes (ToneScratch), after which each RX row receives its tones three at a time per pass by
-// float phasor recurrences. The chirp is finally quantised and interleaved into the cube. Everything
-// lives in buffers sized at construction or grown with the scene (never per frame in a steady scene).
+// passes (ToneScratch), after which each RX row receives its tones up to four at a time per pass
+// (AVX-512; two otherwise) by float phasor recurrences. The chirp is finally quantised and
+// interleaved into the cube. Everything lives in buffers sized at construction or grown with the
+// scene (never per frame in a steady scene).
 // (Until 2026-12 the setup ran tone by tone, scalar, in one long latency chain: half the frame time.)
 #include "drn/dsp/synthesizer.hpp"
 

@@ -37,7 +37,7 @@
 // phasor recurrences (lanes) restarted from double every 128 samples: every sample is within 2e-6
 // of the amplitude of the formula. The double-precision setup of a chirp (carrier and beat phasors
 // from a table and short series, the w^k product trees) is batched over all its tones (scatterer x
-// RX x TX) and vectorised across them; each RX row then receives its tones three at a time in one
+// RX x TX) and vectorised across them; each RX row then receives its tones up to four at a time in one
 // pass (same sums in the same order as one at a time). The float complex products and the noise's
 // polynomials use fused multiply-adds. AVX-512 or AVX2 (+FMA) clones of the kernels are used when the
 // CPU has them; they give bit-identical cubes to the baseline-ISA kernels (which call the correctly
