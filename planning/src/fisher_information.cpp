@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 #include "drn/tracking/measurement_models.hpp"
@@ -60,11 +61,50 @@ StateMatrix posterior_information(const StateVector& target, const StateMatrix& 
   return info;
 }
 
-ReducedInformation reduce_information(const StateMatrix& info, InformationBlock block) {
-  if (block == InformationBlock::kPositionVelocity) return info;
-  const Eigen::Matrix3d Jpp = info.topLeftCorner<3, 3>();
-  const Eigen::Matrix3d Jpv = info.topRightCorner<3, 3>();
-  const Eigen::Matrix3d Jvv = 0.5 * (info.bottomRightCorner<3, 3>() + info.bottomRightCorner<3, 3>().transpose());
+namespace {
+
+// Cholesky factor A = L L^T of a symmetric 3x3 matrix (lower triangle read) and L^-1, written out:
+// the planner evaluates a few hundred candidates per UAV and slot, and a general eigen-solver there
+// was a quarter of `drn reproduce` (perf). False if a pivot is not positive (A not positive
+// definite to working precision); the callers then take the eigen-decomposition path.
+struct Cholesky3 {
+  double l00, l10, l11, l20, l21, l22;  // L
+  double i00, i10, i11, i20, i21, i22;  // L^-1 (lower triangular too)
+  /// trace(A^-1) = ||L^-1||_F^2, since A^-1 = L^-T L^-1.
+  double trace_inverse() const {
+    return i00 * i00 + i10 * i10 + i11 * i11 + i20 * i20 + i21 * i21 + i22 * i22;
+  }
+};
+
+bool cholesky3(const Eigen::Matrix3d& a, Cholesky3& f) {
+  if (!(a(0, 0) > 0.0)) return false;
+  f.l00 = std::sqrt(a(0, 0));
+  f.l10 = a(1, 0) / f.l00;
+  f.l20 = a(2, 0) / f.l00;
+  const double d11 = a(1, 1) - f.l10 * f.l10;
+  if (!(d11 > 0.0)) return false;
+  f.l11 = std::sqrt(d11);
+  f.l21 = (a(2, 1) - f.l20 * f.l10) / f.l11;
+  const double d22 = a(2, 2) - f.l20 * f.l20 - f.l21 * f.l21;
+  if (!(d22 > 0.0)) return false;
+  f.l22 = std::sqrt(d22);
+  f.i00 = 1.0 / f.l00;
+  f.i11 = 1.0 / f.l11;
+  f.i22 = 1.0 / f.l22;
+  f.i10 = -f.l10 * f.i00 * f.i11;
+  f.i21 = -f.l21 * f.i11 * f.i22;
+  f.i20 = -(f.l20 * f.i00 + f.l21 * f.i10) * f.i22;
+  return std::isfinite(f.trace_inverse());
+}
+
+// J_vv is inverted by Cholesky only when no eigenvalue can be near the pseudo-inverse cutoff
+// (1e-12 of the largest): cond(J_vv) <= trace(J_vv) trace(J_vv^-1) <= 1e10 keeps the smallest
+// eigenvalue >= 1e-10 of the largest, and the eigen-solver's absolute error (a few eps times the
+// largest) cannot move it below 1e-12 of it, so the eigen path would have kept every direction and
+// computed the same inverse up to round-off.
+constexpr double kCholeskyConditionBound = 1e10;
+
+Eigen::Matrix3d pseudo_inverse_by_eigen(const Eigen::Matrix3d& Jvv) {
   // Pseudo-inverse of J_vv by eigen-decomposition: velocity directions without information drop out.
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(Jvv);
   const Eigen::Vector3d& mu = eig.eigenvalues();
@@ -73,14 +113,34 @@ ReducedInformation reduce_information(const StateMatrix& info, InformationBlock 
   for (int i = 0; i < 3; ++i) {
     if (mu[i] > cutoff) inv[i] = 1.0 / mu[i];
   }
-  const Eigen::Matrix3d Jvv_pinv = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+  return eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+}
+
+}  // namespace
+
+ReducedInformation reduce_information(const StateMatrix& info, InformationBlock block) {
+  if (block == InformationBlock::kPositionVelocity) return info;
+  const Eigen::Matrix3d Jpp = info.topLeftCorner<3, 3>();
+  const Eigen::Matrix3d Jpv = info.topRightCorner<3, 3>();
+  const Eigen::Matrix3d Jvv = 0.5 * (info.bottomRightCorner<3, 3>() + info.bottomRightCorner<3, 3>().transpose());
+  Cholesky3 f;
+  if (cholesky3(Jvv, f) && Jvv.trace() * f.trace_inverse() <= kCholeskyConditionBound) {
+    // J_pv J_vv^-1 J_vp = W^T W with W = L^-1 J_vp: symmetric by construction.
+    Eigen::Matrix3d Linv;
+    Linv << f.i00, 0.0, 0.0, f.i10, f.i11, 0.0, f.i20, f.i21, f.i22;
+    const Eigen::Matrix3d W = Linv * Jpv.transpose();
+    Eigen::Matrix3d M = Jpp - W.transpose() * W;
+    return 0.5 * (M + M.transpose());
+  }
+  const Eigen::Matrix3d Jvv_pinv = pseudo_inverse_by_eigen(Jvv);
   Eigen::Matrix3d M = Jpp - Jpv * Jvv_pinv * Jpv.transpose();
   return 0.5 * (M + M.transpose());
 }
 
 namespace {
+// The reference path: all eigenvalues, each floored. Taken where the closed forms below do not apply.
 template <int N>
-double criterion_fixed(const Eigen::Matrix<double, N, N>& m, Criterion c, double floor) {
+double criterion_by_eigen(const Eigen::Matrix<double, N, N>& m, Criterion c, double floor) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(m, Eigen::EigenvaluesOnly);
   if (eig.info() != Eigen::Success) return c == Criterion::kD ? N * std::log(floor) : (c == Criterion::kA ? -N / floor : 0.0);
   const auto& lambda = eig.eigenvalues();  // ascending
@@ -100,6 +160,45 @@ double criterion_fixed(const Eigen::Matrix<double, N, N>& m, Criterion c, double
   }
   return 0.0;
 }
+
+// D and A without eigenvalues: log det M = 2 sum log L_ii and trace(M^-1) = ||L^-1||_F^2 from the
+// Cholesky factor. They equal the floored eigenvalue sums when no eigenvalue is below the floor,
+// which 1 / trace(M^-1) <= lambda_min guarantees; otherwise (or if M is not positive definite to
+// working precision) the eigen path decides.
+double criterion_3x3(const Eigen::Matrix3d& m, Criterion c, double floor) {
+  // E keeps the iterative solver: Eigen's closed-form computeDirect was tried and its smallest
+  // eigenvalue is off by up to ~1e-3 of the largest on ill-conditioned matrices (and 1e-13
+  // relative at cond ~1e3), far beyond the iterative solver's round-off (test_criterion_closed_forms).
+  if (c == Criterion::kE) return criterion_by_eigen<3>(m, c, floor);
+  Cholesky3 f;
+  if (cholesky3(m, f)) {
+    const double trace_inv = f.trace_inverse();
+    if (1.0 / trace_inv > floor) {
+      if (c == Criterion::kA) return -trace_inv;
+      const double diag_product = f.l00 * f.l11 * f.l22;
+      if (std::isnormal(diag_product)) return 2.0 * std::log(diag_product);
+    }
+  }
+  return criterion_by_eigen<3>(m, c, floor);
+}
+
+double criterion_6x6(const StateMatrix& m, Criterion c, double floor) {
+  if (c != Criterion::kE) {
+    // Same reasoning as criterion_3x3 with Eigen's Cholesky.
+    Eigen::LLT<StateMatrix> llt(m);
+    if (llt.info() == Eigen::Success) {
+      StateMatrix Linv = StateMatrix::Identity();
+      llt.matrixL().solveInPlace(Linv);
+      const double trace_inv = Linv.squaredNorm();
+      const auto L_diag = llt.matrixLLT().diagonal();
+      if (std::isfinite(trace_inv) && L_diag.minCoeff() > 0.0 && 1.0 / trace_inv > floor) {
+        if (c == Criterion::kA) return -trace_inv;
+        return 2.0 * L_diag.array().log().sum();
+      }
+    }
+  }
+  return criterion_by_eigen<6>(m, c, floor);
+}
 }  // namespace
 
 double criterion_value(const ReducedInformation& m_in, Criterion c, double eigenvalue_floor) {
@@ -111,10 +210,10 @@ double criterion_value(const ReducedInformation& m_in, Criterion c, double eigen
   }
   if (n == 3) {
     const Eigen::Matrix3d m = 0.5 * (m_in + m_in.transpose());
-    return criterion_fixed<3>(m, c, floor);
+    return criterion_3x3(m, c, floor);
   }
   const StateMatrix m = 0.5 * (m_in + m_in.transpose());
-  return criterion_fixed<6>(m, c, floor);
+  return criterion_6x6(m, c, floor);
 }
 
 double evaluate_criterion(const StateMatrix& info, Criterion c, InformationBlock block, double eigenvalue_floor) {
