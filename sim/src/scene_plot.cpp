@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "drn/data/errors.hpp"
+#include "drn/detection/plots.hpp"
 #include "drn/image/png.hpp"
 #include "drn/image/raster.hpp"
 #include "drn/sim/monte_carlo.hpp"
@@ -247,7 +248,7 @@ void write_scene_png(const std::string& path, const Scenario& scenario, std::spa
 void write_line_plot_png(const std::string& path, const std::string& title, const std::string& x_label,
                          const std::string& y_label, const std::vector<double>& x, const std::vector<PlotSeries>& series,
                          bool log_x) {
-  constexpr int W = 720, H = 480, L = 80, R = 30, Tm = 50, B = 60;
+  constexpr int W = 720, H = 490, L = 80, R = 30, Tm = 64, B = 60;
   RgbImage img(W, H, kWhite);
   auto fx = [&](double v) { return log_x ? std::log10(v) : v; };
   double x0 = fx(x.front()), x1 = fx(x.back());
@@ -255,16 +256,22 @@ void write_line_plot_png(const std::string& path, const std::string& title, cons
   for (const PlotSeries& s : series)
     for (double v : s.y)
       if (std::isfinite(v)) y1 = std::max(y1, v);
-  y1 = y1 > 0 ? y1 * 1.1 : 1.0;
+  y1 = y1 > 0 ? y1 * 1.05 : 1.0;
+  // Round tick values (1, 2, 5 x 10^k), the axis ending on the first tick above the data.
+  std::vector<double> y_ticks = nice_ticks(0.0, y1, 5);
+  if (y_ticks.size() >= 2) {
+    const double step = y_ticks[1] - y_ticks[0];
+    if (y_ticks.back() < y1 - 1e-9 * step) y_ticks.push_back(y_ticks.back() + step);
+    y1 = y_ticks.back();
+  }
   if (x1 <= x0) x1 = x0 + 1;
   auto P = [&](double xv, double yv) {
     return Point{static_cast<int>(L + (fx(xv) - x0) / (x1 - x0) * (W - L - R)),
                  static_cast<int>(H - B - yv / y1 * (H - Tm - B))};
   };
-  for (int i = 0; i <= 5; ++i) {
-    const double yv = y1 * i / 5;
+  for (double yv : y_ticks) {
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%.2f", yv);
+    std::snprintf(buf, sizeof buf, "%g", yv);
     line(img, P(x.front(), yv), P(x.back(), yv), {230, 230, 230});
     text(img, buf, P(x.front(), yv) + Point{-8 - image::measure_text(buf, kTextScale).width, 7});
   }
@@ -276,7 +283,7 @@ void write_line_plot_png(const std::string& path, const std::string& title, cons
   }
   text(img, title, {L, 22}, kBlack, true);
   text(img, x_label, {W / 2 - image::measure_text(x_label, kTextScale).width / 2, H - 15});
-  text(img, y_label, {10, Tm - 10});
+  text(img, y_label, {10, Tm - 18});  // above the top tick label
   const Rgb colours[] = {kBlue, kRed, kGreen, kOrange, kPurple, kGrey};
   for (std::size_t s = 0; s < series.size(); ++s) {
     const Rgb c = colours[s % 6];
