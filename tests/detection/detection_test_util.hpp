@@ -1,6 +1,7 @@
 #pragma once
 // Shared helpers of the detection tests: small radar configurations and point-target scenes.
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -8,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "drn/data/capture.hpp"
 #include "drn/data/radar_config.hpp"
 #include "drn/dsp/scene.hpp"
 #include "drn/dsp/synthesizer.hpp"
@@ -68,6 +70,22 @@ inline Scene point_scene(const RadarConfig& radar, const std::vector<PointTarget
 inline double rcs_for_snr(const ChirpTrainSynthesizer& synth, double range_m, double snr_per_sample_db) {
   const double p1 = synth.received_power_w(1.0, range_m);
   return std::pow(10.0, snr_per_sample_db / 10.0) * synth.thermal_noise_power_w() / p1;
+}
+
+/// Writes `frames` synthesized frames of point targets to a capture file (format by extension), each
+/// target's RCS set for 0 dB per-sample SNR at its range (the `rcs_m2` given is replaced).
+inline void write_point_target_capture(const std::filesystem::path& file, const RadarConfig& radar,
+                                       std::vector<PointTarget> targets, std::size_t frames) {
+  ChirpTrainSynthesizer synth(radar);
+  for (auto& t : targets) t.rcs_m2 = rcs_for_snr(synth, t.range_m, 0.0);
+  const Scene scene = point_scene(radar, targets);
+  auto writer = create_capture(file, radar);
+  FrameCube frame;
+  for (std::size_t i = 0; i < frames; ++i) {
+    synth.synthesize_frame(scene, i, frames, frame);
+    writer->write_frame(frame);
+  }
+  writer->commit();
 }
 
 }  // namespace drn::test

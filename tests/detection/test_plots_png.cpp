@@ -116,20 +116,7 @@ TEST(HeatmapPng, DrnProcessLoadsNoOpenCVLibrary) {
   fs::create_directories(dir);
   const fs::path cfg = dir / "radar.cfg";
   std::ofstream(cfg) << test::radar_cfg_text(64, 32, {0, 2, 1});
-  const RadarConfig radar = load_radar(cfg);
-  ChirpTrainSynthesizer synth(radar);
-  std::vector<test::PointTarget> targets = {{40, 1.5, 0.3, 0.1, 0}};
-  for (auto& t : targets) t.rcs_m2 = test::rcs_for_snr(synth, t.range_m, 0.0);
-  const Scene scene = test::point_scene(radar, targets);
-  {
-    auto writer = create_capture(dir / "capture.npy", radar);
-    FrameCube frame;
-    for (std::size_t i = 0; i < 2; ++i) {
-      synth.synthesize_frame(scene, i, 2, frame);
-      writer->write_frame(frame);
-    }
-    writer->commit();
-  }
+  test::write_point_target_capture(dir / "capture.npy", load_radar(cfg), {{40, 1.5, 0.3, 0.1, 0}}, 2);
   const fs::path trace = dir / "ld_trace";
   const std::string cmd = "LD_DEBUG=libs LD_DEBUG_OUTPUT=" + trace.string() + " " + std::string(DRN_BINARY_DIR) +
                           "/apps/drn process " + (dir / "capture.npy").string() + " --radar " + cfg.string() +

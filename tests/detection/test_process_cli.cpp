@@ -55,18 +55,8 @@ class ProcessCli : public ::testing::Test {
     fs::create_directories(dir_);
     cfg_ = dir_ / "radar.cfg";
     std::ofstream(cfg_) << test::radar_cfg_text(64, 32, {0, 2, 1});
-    const RadarConfig radar = load_radar(cfg_);
-    ChirpTrainSynthesizer synth(radar);
-    std::vector<test::PointTarget> targets = {{40, 1.5, 0.3, 0.1, 0}, {90, -2.0, -0.2, 0.0, 0}};
-    for (auto& t : targets) t.rcs_m2 = test::rcs_for_snr(synth, t.range_m, 0.0);
-    const Scene scene = test::point_scene(radar, targets);
-    auto writer = create_capture(dir_ / "capture.npy", radar);
-    FrameCube frame;
-    for (std::size_t i = 0; i < 3; ++i) {
-      synth.synthesize_frame(scene, i, 3, frame);
-      writer->write_frame(frame);
-    }
-    writer->commit();
+    test::write_point_target_capture(dir_ / "capture.npy", load_radar(cfg_),
+                                     {{40, 1.5, 0.3, 0.1, 0}, {90, -2.0, -0.2, 0.0, 0}}, 3);
   }
   fs::path dir_, cfg_;
 };

@@ -37,11 +37,10 @@ TEST(MotionModels, TransitionJacobianMatchesFiniteDifferences) {
   }
 }
 
-TEST(MotionModels, NcvProcessNoiseIsTheIntegralOfWhiteAcceleration) {
-  // Q(dt) = int_0^dt Phi(s) G q G^T Phi(s)^T ds with Phi(s) = [I, s I; 0, I], G = [0; I]; integrated by
-  // composite Simpson (exact for this cubic integrand, so the tolerance is rounding only).
-  const double q = 0.7, dt = 2.5;
-  const NearlyConstantVelocityModel ncv(q);
+// Q(dt) = int_0^dt Phi(s) G diag(psd) G^T Phi(s)^T ds with Phi(s) = [I, s I; 0, I], G = [0; I],
+// integrated by composite Simpson over 200 intervals (exact for this cubic integrand, so a comparison
+// is limited by rounding only).
+StateMatrix white_acceleration_noise_integral(const Eigen::Vector3d& psd, double dt) {
   StateMatrix integral = StateMatrix::Zero();
   const int n = 200;
   for (int i = 0; i <= n; ++i) {
@@ -50,10 +49,17 @@ TEST(MotionModels, NcvProcessNoiseIsTheIntegralOfWhiteAcceleration) {
     Eigen::Matrix<double, kStateDim, 3> PhiG = Eigen::Matrix<double, kStateDim, 3>::Zero();
     PhiG.topRows<3>() = s * Eigen::Matrix3d::Identity();
     PhiG.bottomRows<3>() = Eigen::Matrix3d::Identity();
-    integral += w * q * PhiG * PhiG.transpose();
+    integral += w * PhiG * psd.asDiagonal() * PhiG.transpose();
   }
-  integral *= dt / (3.0 * n);
-  EXPECT_LT((integral - ncv.process_noise(dt)).cwiseAbs().maxCoeff(), 1e-12);
+  return integral * (dt / (3.0 * n));
+}
+
+TEST(MotionModels, NcvProcessNoiseIsTheIntegralOfWhiteAcceleration) {
+  // Isotropic density q: the integral above (the tolerance is rounding only).
+  const double q = 0.7, dt = 2.5;
+  const NearlyConstantVelocityModel ncv(q);
+  EXPECT_LT((white_acceleration_noise_integral(Eigen::Vector3d::Constant(q), dt) - ncv.process_noise(dt)).cwiseAbs().maxCoeff(),
+            1e-12);
 }
 
 TEST(MotionModels, NcvIsTimeConsistent) {
@@ -68,19 +74,8 @@ TEST(MotionModels, NcvIsTimeConsistent) {
 TEST(MotionModels, NcvWithAVerticalPsdIsTheIntegralWithAnisotropicDensity) {
   const double q = 0.1, q_z = 0.001, dt = 1.7;
   const NearlyConstantVelocityModel ncv(q, q_z);
-  StateMatrix integral = StateMatrix::Zero();
-  const Eigen::Vector3d psd(q, q, q_z);
-  const int n = 200;
-  for (int i = 0; i <= n; ++i) {
-    const double s = dt * i / n;
-    const double w = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
-    Eigen::Matrix<double, kStateDim, 3> PhiG = Eigen::Matrix<double, kStateDim, 3>::Zero();
-    PhiG.topRows<3>() = s * Eigen::Matrix3d::Identity();
-    PhiG.bottomRows<3>() = Eigen::Matrix3d::Identity();
-    integral += w * PhiG * psd.asDiagonal() * PhiG.transpose();
-  }
-  integral *= dt / (3.0 * n);
-  EXPECT_LT((integral - ncv.process_noise(dt)).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((white_acceleration_noise_integral(Eigen::Vector3d(q, q, q_z), dt) - ncv.process_noise(dt)).cwiseAbs().maxCoeff(),
+            1e-12);
   const double a = 0.3, b = 1.1;
   const StateMatrix two_steps = ncv.transition(b) * ncv.process_noise(a) * ncv.transition(b).transpose() + ncv.process_noise(b);
   EXPECT_LT((two_steps - ncv.process_noise(a + b)).cwiseAbs().maxCoeff(), 1e-14);
