@@ -83,6 +83,19 @@ TEST(MotionModels, NcvWithAVerticalPsdIsTheIntegralWithAnisotropicDensity) {
   EXPECT_THROW(NearlyConstantVelocityModel(0.1, -1.0), std::invalid_argument);
 }
 
+// The factory: NaN vertical noise is the isotropic model, a value gives that q_z; the random walk has
+// no vertical noise, so a value with it is refused rather than ignored.
+TEST(MotionModels, FactoryTakesTheVerticalPsdForNcvAndRefusesItForTheRandomWalk) {
+  const double dt = 1.3;
+  EXPECT_TRUE(make_motion_model(MotionModelKind::kNearlyConstantVelocity, 0.2)->process_noise(dt) ==
+              NearlyConstantVelocityModel(0.2).process_noise(dt));
+  EXPECT_TRUE(make_motion_model(MotionModelKind::kNearlyConstantVelocity, 0.2, 0.01)->process_noise(dt) ==
+              NearlyConstantVelocityModel(0.2, 0.01).process_noise(dt));
+  EXPECT_TRUE(make_motion_model(MotionModelKind::kRandomWalk, 0.5)->process_noise(dt) ==
+              RandomWalkModel(0.5).process_noise(dt));
+  EXPECT_THROW(make_motion_model(MotionModelKind::kRandomWalk, 0.5, 0.01), std::invalid_argument);
+}
+
 TEST(MotionModels, RandomWalkNoiseMatchesItsDefinitionByMonteCarlo) {
   // Simulate the definition: v += w, w ~ N(0, sigma^2 dt I); p += dt v. The sample covariance of N
   // draws has a standard error of sqrt((Q_ii Q_jj + Q_ij^2) / N) per entry; 5 of them is the tolerance.

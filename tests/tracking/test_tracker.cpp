@@ -294,6 +294,16 @@ TEST(Tracker, ConfigCheckNamesTheBadField) {
   EXPECT_THROW(Tracker{c}, std::invalid_argument);
 }
 
+TEST(Tracker, ConfigRefusesAVerticalNoiseWithTheRandomWalk) {
+  TrackerConfig c;
+  c.motion = MotionModelKind::kRandomWalk;
+  c.vertical_motion_noise = 0.01;
+  EXPECT_NE(c.check().find("vertical_motion_noise = 0.01"), std::string::npos);
+  EXPECT_THROW(Tracker{c}, std::invalid_argument);
+  c.motion = MotionModelKind::kNearlyConstantVelocity;
+  EXPECT_EQ(c.check(), "");
+}
+
 TEST(Tracker, CuedTrackIsConfirmedAndFollowsTheTarget) {
   const auto truth = truth_track(30, 0.05, 61);
   test::Gaussian g(62);

@@ -65,9 +65,15 @@ StateMatrix RandomWalkModel::process_noise(double dt) const {
 }
 std::unique_ptr<MotionModel> RandomWalkModel::clone() const { return std::make_unique<RandomWalkModel>(*this); }
 
-std::unique_ptr<MotionModel> make_motion_model(MotionModelKind kind, double noise) {
-  if (kind == MotionModelKind::kRandomWalk) return std::make_unique<RandomWalkModel>(noise);
-  return std::make_unique<NearlyConstantVelocityModel>(noise);
+std::unique_ptr<MotionModel> make_motion_model(MotionModelKind kind, double noise, double vertical_noise) {
+  if (kind == MotionModelKind::kRandomWalk) {
+    if (!std::isnan(vertical_noise))
+      throw std::invalid_argument("random-walk motion model: a vertical noise was given, but the model has one "
+                                  "isotropic sigma (expected NaN; use the NCV model for a vertical PSD)");
+    return std::make_unique<RandomWalkModel>(noise);
+  }
+  if (std::isnan(vertical_noise)) return std::make_unique<NearlyConstantVelocityModel>(noise);
+  return std::make_unique<NearlyConstantVelocityModel>(noise, vertical_noise);
 }
 
 }  // namespace drn::tracking

@@ -37,6 +37,8 @@ std::string TrackerConfig::check() const {
   if (!(motion_noise >= 0.0) || !std::isfinite(motion_noise)) bad("motion_noise", motion_noise, "finite and >= 0");
   else if (!std::isnan(vertical_motion_noise) && (!(vertical_motion_noise >= 0.0) || !std::isfinite(vertical_motion_noise)))
     bad("vertical_motion_noise", vertical_motion_noise, "NaN (same as motion_noise) or finite and >= 0");
+  else if (!std::isnan(vertical_motion_noise) && motion == MotionModelKind::kRandomWalk)
+    bad("vertical_motion_noise", vertical_motion_noise, "NaN with the random-walk model (it has one isotropic sigma)");
   else if (imm && (!(imm_manoeuvre_motion_noise >= 0.0) || !std::isfinite(imm_manoeuvre_motion_noise)))
     bad("imm_manoeuvre_motion_noise", imm_manoeuvre_motion_noise, "finite and >= 0");
   else if (imm && !(imm_straight_sojourn_s > 0.0 && std::isfinite(imm_straight_sojourn_s)))
@@ -79,11 +81,7 @@ namespace {
 // The tracker's filter: one mode (the plain EKF/UKF) or the two-mode IMM of the config.
 ImmFilter make_tracker_filter(const TrackerConfig& c) {
   if (const std::string err = c.check(); !err.empty()) throw std::invalid_argument(err);
-  auto motion = [&](double q) -> std::unique_ptr<MotionModel> {
-    if (c.motion == MotionModelKind::kNearlyConstantVelocity && !std::isnan(c.vertical_motion_noise))
-      return std::make_unique<NearlyConstantVelocityModel>(q, c.vertical_motion_noise);
-    return make_motion_model(c.motion, q);
-  };
+  auto motion = [&](double q) { return make_motion_model(c.motion, q, c.vertical_motion_noise); };
   std::vector<std::unique_ptr<StateFilter>> models;
   models.push_back(make_filter(c.filter, motion(c.motion_noise), c.ekf));
   if (!c.imm) return ImmFilter(std::move(models), ModeVector::Constant(1, 1.0), ModeVector::Constant(1, 1.0));

@@ -1,6 +1,7 @@
 #pragma once
 // Target motion models on the state [p; v] (world ENU). Both are linear: x(t+dt) = F(dt) x(t) + w,
 // w ~ N(0, Q(dt)), with F(dt) = [I, dt I; 0, I]; they differ in how the noise enters.
+#include <limits>
 #include <memory>
 
 #include "drn/tracking/state.hpp"
@@ -74,6 +75,9 @@ class RandomWalkModel final : public MotionModel {
 enum class MotionModelKind { kNearlyConstantVelocity, kRandomWalk };
 
 /// Makes a model; `noise` is q (m^2/s^3) for NCV and sigma (m/s per sqrt(s)) for the random walk.
-std::unique_ptr<MotionModel> make_motion_model(MotionModelKind kind, double noise);
+/// `vertical_noise` is NCV's vertical PSD q_z (NaN: q, isotropic); the random walk has none, so a
+/// non-NaN value with it throws std::invalid_argument.
+std::unique_ptr<MotionModel> make_motion_model(MotionModelKind kind, double noise,
+                                               double vertical_noise = std::numeric_limits<double>::quiet_NaN());
 
 }  // namespace drn::tracking
