@@ -2,8 +2,10 @@
 #include "drn/detection/frame_processor.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <complex>
+#include <cstdint>
 #include <exception>
 #include <limits>
 #include <numbers>
@@ -234,44 +236,123 @@ void FrameProcessor::range_azimuth_map(std::vector<float>& out) {
   }
 }
 
+// ---- ParallelFrameProcessor ----------------------------------------------------------------------
+// Measured before this pool (18 Dec, contended 2-core VM, AWR1843 frames, a harness that timed each
+// frame and sampled both threads' CPU clocks): a frame processed while the other worker was also on
+// a core took as long as a frame on one thread (median 0.911 vs 0.903 ms, p10 0.880 vs 0.867 ms), so
+// two workers do not slow each other down through memory bandwidth or the L3 by more than ~1-2 %;
+// starting and joining a thread cost 30 us (0.4 % of a 16-frame batch). What is left is scheduling:
+// with the fixed split used before (worker w took frames w, w + n, ...) a worker that lost its core
+// for a few milliseconds (another task, the hypervisor) held the whole batch back by that long. Here
+// the frames are taken one at a time from a shared counter, so the other worker goes on with them,
+// and the helper threads live as long as the processor, so that process() allocates nothing (no
+// std::thread, no error vector per batch).
+struct ParallelFrameProcessor::Pool {
+  // One batch, written by process() before the generation is bumped (the release of `generation`
+  // publishes it), read by the helpers after they see the new generation.
+  std::span<const FrameCube> frames;
+  std::vector<std::vector<Detection>>* out = nullptr;
+  std::atomic<std::size_t> next_frame{0};
+  std::atomic<bool> failed{false};
+  // Per worker: the lowest frame index whose processing threw, and its exception.
+  struct Failure {
+    std::size_t frame = std::numeric_limits<std::size_t>::max();
+    std::exception_ptr error;
+  };
+  std::vector<Failure> failures;
+  std::atomic<std::uint64_t> generation{0};  // bumped once per batch (and once to stop)
+  std::atomic<std::size_t> helpers_busy{0};  // helpers still in the current batch
+  std::atomic<bool> stop{false};             // set before the last generation bump
+  std::vector<std::thread> helpers;
+};
+
 ParallelFrameProcessor::ParallelFrameProcessor(const RadarConfig& radar, const ProcessingOptions& options,
                                                std::size_t threads) {
   if (threads < 1) throw ConfigError("--threads must be >= 1 (got " + std::to_string(threads) + ")");
   for (std::size_t i = 0; i < threads; ++i) workers_.push_back(std::make_unique<FrameProcessor>(radar, options));
+  if (threads == 1) return;
+  pool_ = std::make_unique<Pool>();
+  pool_->failures.resize(threads);
+  pool_->helpers.reserve(threads - 1);
+  try {
+    for (std::size_t w = 1; w < threads; ++w) {
+      pool_->helpers.emplace_back([this, w] {
+        Pool& p = *pool_;
+        std::uint64_t seen = 0;
+        for (;;) {
+          p.generation.wait(seen, std::memory_order_acquire);
+          seen = p.generation.load(std::memory_order_acquire);
+          if (p.stop.load(std::memory_order_relaxed)) return;
+          run_worker(w);
+          if (p.helpers_busy.fetch_sub(1, std::memory_order_acq_rel) == 1) p.helpers_busy.notify_one();
+        }
+      });
+    }
+  } catch (...) {
+    stop_helpers();
+    throw;
+  }
 }
 
-ParallelFrameProcessor::~ParallelFrameProcessor() = default;
+ParallelFrameProcessor::~ParallelFrameProcessor() { stop_helpers(); }
+
+void ParallelFrameProcessor::stop_helpers() noexcept {
+  if (!pool_) return;
+  pool_->stop.store(true, std::memory_order_relaxed);
+  pool_->generation.fetch_add(1, std::memory_order_release);
+  pool_->generation.notify_all();
+  for (auto& t : pool_->helpers) t.join();
+  pool_->helpers.clear();
+}
+
+// Worker w's part of the current batch: frames taken from the shared counter until none is left or
+// a frame has thrown. A frame is always processed once taken, and the counter hands out indices in
+// increasing order, so every frame below the lowest failing one is processed, whatever the timing.
+void ParallelFrameProcessor::run_worker(std::size_t w) {
+  Pool& p = *pool_;
+  const std::size_t n = p.frames.size();
+  Pool::Failure& failure = p.failures[w];
+  auto one = [&](std::size_t i) {
+    try {
+      workers_[w]->process(p.frames[i], (*p.out)[i]);
+    } catch (...) {
+      if (i < failure.frame) {
+        failure.frame = i;
+        failure.error = std::current_exception();
+      }
+      p.failed.store(true, std::memory_order_relaxed);
+    }
+  };
+  if (w == 0) one(0);  // worker 0 (the caller) takes frames[0]: first() holds that frame's maps
+  while (!p.failed.load(std::memory_order_relaxed)) {
+    const std::size_t i = p.next_frame.fetch_add(1, std::memory_order_relaxed);
+    if (i >= n) break;
+    one(i);
+  }
+}
 
 void ParallelFrameProcessor::process(std::span<const FrameCube> frames, std::vector<std::vector<Detection>>& out) {
   out.resize(frames.size());
-  const std::size_t n = workers_.size();
-  // Worker w takes frames w, w + n, w + 2n, ... (static interleave: the work per frame is constant).
-  auto run = [&](std::size_t w) {
-    for (std::size_t i = w; i < frames.size(); i += n) workers_[w]->process(frames[i], out[i]);
-  };
-  if (n == 1 || frames.size() <= 1) {
-    run(0);
+  if (!pool_ || frames.size() <= 1) {
+    for (std::size_t i = 0; i < frames.size(); ++i) workers_[0]->process(frames[i], out[i]);
     return;
   }
-  std::vector<std::exception_ptr> errors(n);
-  std::vector<std::thread> pool;
-  for (std::size_t w = 1; w < n; ++w) {
-    pool.emplace_back([&, w] {
-      try {
-        run(w);
-      } catch (...) {
-        errors[w] = std::current_exception();
-      }
-    });
-  }
-  try {
-    run(0);
-  } catch (...) {
-    errors[0] = std::current_exception();
-  }
-  for (auto& t : pool) t.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  Pool& p = *pool_;
+  p.frames = frames;
+  p.out = &out;
+  p.next_frame.store(1, std::memory_order_relaxed);
+  p.failed.store(false, std::memory_order_relaxed);
+  for (auto& f : p.failures) f = Pool::Failure{};
+  p.helpers_busy.store(p.helpers.size(), std::memory_order_relaxed);
+  p.generation.fetch_add(1, std::memory_order_release);
+  p.generation.notify_all();
+  run_worker(0);
+  for (std::size_t busy; (busy = p.helpers_busy.load(std::memory_order_acquire)) != 0;)
+    p.helpers_busy.wait(busy, std::memory_order_acquire);
+  const Pool::Failure* first_failure = nullptr;
+  for (const auto& f : p.failures)
+    if (f.error && (first_failure == nullptr || f.frame < first_failure->frame)) first_failure = &f;
+  if (first_failure != nullptr) std::rethrow_exception(first_failure->error);
 }
 
 }  // namespace drn

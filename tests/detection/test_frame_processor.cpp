@@ -1,6 +1,7 @@
 // The frame processor on synthesized frames (ChirpTrainSynthesizer, SIGNAL-MODEL.md) and on the
 // real OpenRadar capture: targets found at their true range, velocity and angles; two targets two
-// cells apart resolved; reported variances honest; threads give identical output.
+// cells apart resolved; reported variances honest; the multi-threaded driver gives identical output
+// whatever the thread count and rethrows the error of the lowest failing frame.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,9 +10,12 @@
 #include <filesystem>
 #include <numbers>
 #include <random>
+#include <span>
+#include <string>
 
 #include "detection_test_util.hpp"
 #include "drn/data/capture.hpp"
+#include "drn/data/errors.hpp"
 #include "drn/detection/frame_processor.hpp"
 #include "drn/dsp/windows.hpp"
 
@@ -208,38 +212,123 @@ void check_honest_variances(double rho_db, int trials) {
 TEST(VariancesHonest, HighSnr) { check_honest_variances(30.0, 300); }
 TEST(VariancesHonest, LowSnr) { check_honest_variances(14.0, 300); }
 
-TEST(ParallelFrames, IdenticalToOneThread) {
-  const RadarConfig radar = test::small_radar(64, 32, {0, 2, 1});
-  ChirpTrainSynthesizer synth(radar);
-  ProcessingOptions opt = options_for({{0, 2, 1}, WindowKind::kHann, 1, 1});
-  opt.cfar.pfa = 1e-3;  // some false alarms too, so the lists are long
+// Bitwise comparison of two detection lists (the same code on the same frame gives the same bits).
+void expect_same_detections(const std::vector<Detection>& a, const std::vector<Detection>& b, const std::string& what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].range_bin, b[i].range_bin) << what << " detection " << i;
+    EXPECT_EQ(a[i].doppler_bin, b[i].doppler_bin) << what << " detection " << i;
+    EXPECT_EQ(a[i].range_m, b[i].range_m) << what << " detection " << i;
+    EXPECT_EQ(a[i].velocity_mps, b[i].velocity_mps) << what << " detection " << i;
+    EXPECT_EQ(a[i].azimuth_rad, b[i].azimuth_rad) << what << " detection " << i;
+    EXPECT_EQ(a[i].elevation_rad, b[i].elevation_rad) << what << " detection " << i;
+    EXPECT_EQ(a[i].snr_db, b[i].snr_db) << what << " detection " << i;
+    EXPECT_EQ(a[i].range_var_m2, b[i].range_var_m2) << what << " detection " << i;
+    EXPECT_EQ(a[i].azimuth_var_rad2, b[i].azimuth_var_rad2) << what << " detection " << i;
+  }
+}
+
+struct ParallelCase {
+  RadarConfig radar;
+  ProcessingOptions opt;
+  std::vector<FrameCube> frames;
+};
+ParallelCase parallel_case(std::size_t n_frames) {
+  ParallelCase c{test::small_radar(64, 32, {0, 2, 1}), options_for({{0, 2, 1}, WindowKind::kHann, 1, 1}), {}};
+  ChirpTrainSynthesizer synth(c.radar);
+  c.opt.cfar.pfa = 1e-3;  // some false alarms too, so the lists are long
   std::vector<PointTarget> targets = {{30, 2.0, 0.2, 0.1, 0}, {60, -3.0, -0.4, 0.0, 0}};
   for (auto& t : targets) t.rcs_m2 = test::rcs_for_snr(synth, t.range_m, -5);
-  const Scene scene = test::point_scene(radar, targets);
-  std::vector<FrameCube> frames(7);
-  for (std::size_t i = 0; i < frames.size(); ++i) synth.synthesize_frame(scene, i, 9, frames[i]);
-  ParallelFrameProcessor one(radar, opt, 1), three(radar, opt, 3);
-  std::vector<std::vector<Detection>> a, b;
-  one.process(frames, a);
-  three.process(frames, b);
-  ASSERT_EQ(a.size(), frames.size());
-  ASSERT_EQ(b.size(), frames.size());
+  const Scene scene = test::point_scene(c.radar, targets);
+  c.frames.resize(n_frames);
+  for (std::size_t i = 0; i < n_frames; ++i) synth.synthesize_frame(scene, i, 9, c.frames[i]);
+  return c;
+}
+
+// Frames are handed to whichever worker is free, so frame i's detections must not depend on the
+// frames a worker processed before it, nor on the thread count, nor on the batch: checked against
+// one FrameProcessor per frame (fresh state), for 1, 2 and 3 threads and for three batches in a row
+// on the same pool (the second in reverse order, the third a part of the first).
+TEST(ParallelFrames, IdenticalToOneFreshProcessorPerFrame) {
+  const ParallelCase c = parallel_case(9);
+  std::vector<std::vector<Detection>> reference(c.frames.size());
   std::size_t total = 0;
-  for (std::size_t f = 0; f < frames.size(); ++f) {
-    ASSERT_EQ(a[f].size(), b[f].size()) << "frame " << f;
-    total += a[f].size();
-    for (std::size_t i = 0; i < a[f].size(); ++i) {
-      // bitwise identical: the same code on the same frame, whichever worker ran it
-      EXPECT_EQ(a[f][i].range_bin, b[f][i].range_bin);
-      EXPECT_EQ(a[f][i].doppler_bin, b[f][i].doppler_bin);
-      EXPECT_EQ(a[f][i].range_m, b[f][i].range_m);
-      EXPECT_EQ(a[f][i].velocity_mps, b[f][i].velocity_mps);
-      EXPECT_EQ(a[f][i].azimuth_rad, b[f][i].azimuth_rad);
-      EXPECT_EQ(a[f][i].elevation_rad, b[f][i].elevation_rad);
-      EXPECT_EQ(a[f][i].snr_db, b[f][i].snr_db);
+  for (std::size_t f = 0; f < c.frames.size(); ++f) {
+    FrameProcessor fresh(c.radar, c.opt);
+    fresh.process(c.frames[f], reference[f]);
+    total += reference[f].size();
+  }
+  EXPECT_GE(total, 2 * c.frames.size());
+  std::vector<FrameCube> reversed(c.frames.rbegin(), c.frames.rend());
+  for (std::size_t threads : {1u, 2u, 3u}) {
+    ParallelFrameProcessor proc(c.radar, c.opt, threads);
+    std::vector<std::vector<Detection>> out;
+    for (int batch = 0; batch < 3; ++batch) {
+      const std::size_t n = c.frames.size();
+      const std::span<const FrameCube> frames = batch == 0   ? std::span<const FrameCube>(c.frames)
+                                                : batch == 1 ? std::span<const FrameCube>(reversed)
+                                                             : std::span<const FrameCube>(c.frames).subspan(2, 5);
+      proc.process(frames, out);
+      ASSERT_EQ(out.size(), frames.size());
+      for (std::size_t i = 0; i < frames.size(); ++i) {
+        const std::size_t f = batch == 0 ? i : batch == 1 ? n - 1 - i : i + 2;
+        expect_same_detections(out[i], reference[f],
+                               std::to_string(threads) + " threads, batch " + std::to_string(batch) + ", frame " +
+                                   std::to_string(f));
+      }
     }
   }
-  EXPECT_GE(total, 2 * frames.size());
+}
+
+TEST(ParallelFrames, BatchesSmallerThanThePool) {
+  const ParallelCase c = parallel_case(2);
+  std::vector<std::vector<Detection>> reference(c.frames.size());
+  FrameProcessor one(c.radar, c.opt);
+  for (std::size_t f = 0; f < c.frames.size(); ++f) one.process(c.frames[f], reference[f]);
+  ParallelFrameProcessor proc(c.radar, c.opt, 3);
+  std::vector<std::vector<Detection>> out(5);
+  proc.process(std::span<const FrameCube>(), out);
+  EXPECT_TRUE(out.empty());
+  for (std::size_t n : {1u, 2u}) {
+    proc.process(std::span<const FrameCube>(c.frames).first(n), out);
+    ASSERT_EQ(out.size(), n);
+    for (std::size_t f = 0; f < n; ++f) expect_same_detections(out[f], reference[f], "batch of " + std::to_string(n));
+  }
+}
+
+// Frames 3 and 4 of the batch have the wrong shape (loops 31 and 30 instead of 32). Whatever the
+// thread count and the timing, the error rethrown is frame 3's (the lowest failing index), every
+// frame before it has been processed, and the pool processes the next batch normally. (With the
+// fixed split frames w, w + 2, ... the 2-thread pool rethrew worker 0's error: frame 4's.)
+TEST(ParallelFrames, LowestFailingFrameIsRethrown) {
+  const ParallelCase c = parallel_case(7);
+  std::vector<std::vector<Detection>> reference(c.frames.size());
+  FrameProcessor one(c.radar, c.opt);
+  for (std::size_t f = 0; f < c.frames.size(); ++f) one.process(c.frames[f], reference[f]);
+  std::vector<FrameCube> bad = c.frames;
+  for (std::size_t f : {3u, 4u}) {
+    CubeShape s = bad[f].shape();
+    s.loops -= f - 2;  // frame 3: 31 loops, frame 4: 30
+    bad[f].reshape(s);
+  }
+  for (std::size_t threads : {1u, 2u, 3u}) {
+    ParallelFrameProcessor proc(c.radar, c.opt, threads);
+    std::vector<std::vector<Detection>> out;
+    for (int rep = 0; rep < 5; ++rep) {  // the timing differs from run to run; the error may not
+      try {
+        proc.process(bad, out);
+        ADD_FAILURE() << threads << " threads: no exception";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("loops 31"), std::string::npos) << threads << " threads: " << e.what();
+      }
+      ASSERT_EQ(out.size(), bad.size());
+      for (std::size_t f = 0; f < 3; ++f)
+        expect_same_detections(out[f], reference[f], std::to_string(threads) + " threads, frame before the failure");
+    }
+    proc.process(c.frames, out);
+    for (std::size_t f = 0; f < c.frames.size(); ++f)
+      expect_same_detections(out[f], reference[f], std::to_string(threads) + " threads, batch after the failure");
+  }
 }
 
 // The real capture: one frame, 128 loops x 8 virtual channels (2 TX x 4 RX) x 128 samples, stored

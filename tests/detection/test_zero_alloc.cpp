@@ -40,5 +40,42 @@ TEST(ZeroAllocation, ProcessAllocatesNothingAfterWarmUp) {
   }
 }
 
+// The multi-threaded driver: its helper threads are started by the constructor, so a batch costs no
+// thread start and no allocation once `out` has held a batch of this size. (Starting std::threads
+// and the per-call error vector allocated on every batch before.)
+TEST(ZeroAllocation, ParallelProcessAllocatesNothingAfterWarmUp) {
+  const RadarConfig radar = test::small_radar(128, 64, {0, 2, 1});
+  ChirpTrainSynthesizer synth(radar);
+  std::vector<test::PointTarget> targets = {{40, 1.5, 0.3, 0.1, 0}, {90, -2.0, -0.2, 0.0, 0}};
+  for (auto& t : targets) t.rcs_m2 = test::rcs_for_snr(synth, t.range_m, -10.0);
+  const Scene scene = test::point_scene(radar, targets);
+  std::vector<FrameCube> frames(6);
+  for (std::size_t i = 0; i < frames.size(); ++i) synth.synthesize_frame(scene, i, 1, frames[i]);
+  ProcessingOptions opt;
+  opt.rigor = FftPlanRigor::kEstimate;
+  opt.cfar.pfa = 1e-3;
+  for (std::size_t threads : {2u, 3u}) {
+    ParallelFrameProcessor proc(radar, opt, threads);
+    std::vector<std::vector<Detection>> out;
+    proc.process(frames, out);  // warm-up: sizes out and every out[i]
+    // Every worker must have sized its lists: a second warm-up batch in reverse order hands the
+    // frames to other workers (each out[i] keeps its capacity whoever fills it).
+    std::vector<FrameCube> reversed(frames.rbegin(), frames.rend());
+    proc.process(reversed, out);
+    std::size_t total = 0;
+    long allocations = 0;
+    {
+      test::AllocationCounter count;
+      for (int rep = 0; rep < 3; ++rep) {
+        proc.process(frames, out);
+        for (const auto& d : out) total += d.size();
+      }
+      allocations = count.total();
+    }
+    EXPECT_EQ(allocations, 0) << threads << " threads";
+    EXPECT_GE(total, 3 * 2 * frames.size());
+  }
+}
+
 }  // namespace
 }  // namespace drn

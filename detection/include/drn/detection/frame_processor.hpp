@@ -102,20 +102,37 @@ class FrameProcessor {
 };
 
 /// N FrameProcessors (one per worker thread) over batches of frames. Each frame is processed
-/// entirely by one worker, so the result of frame i does not depend on the thread count.
+/// entirely by one worker, so the result of frame i does not depend on the thread count or on which
+/// worker took it (every worker has the same plans: FFTW reuses the first worker's measured wisdom).
+///
+/// The N - 1 helper threads are started once, by the constructor, and sleep between batches; the
+/// calling thread is worker 0 and takes frames[0] first. The other frames are handed out one at a
+/// time, in index order, to whichever worker is free (a shared counter), not split in advance: on a
+/// shared machine one worker may lose its core for milliseconds, and with a fixed split the batch
+/// would wait for that worker's whole share (see frame_processor.cpp for the measurements).
 class ParallelFrameProcessor {
  public:
+  /// threads >= 1 (ConfigError otherwise). Plans every worker and starts the helper threads.
   ParallelFrameProcessor(const RadarConfig& radar, const ProcessingOptions& options, std::size_t threads);
   ~ParallelFrameProcessor();
+  ParallelFrameProcessor(const ParallelFrameProcessor&) = delete;
+  ParallelFrameProcessor& operator=(const ParallelFrameProcessor&) = delete;
   std::size_t threads() const { return workers_.size(); }
-  /// out[i] = detections of frames[i]; out is resized to frames.size(). Exceptions of a worker
-  /// are rethrown here.
+  /// out[i] = detections of frames[i]; out is resized to frames.size(). No heap allocation once
+  /// out has held a batch of this size (each out[i] keeps its capacity). When frames throw, the
+  /// exception of the lowest-numbered failing frame is rethrown (every frame before it was
+  /// processed, later ones may not be), whatever the thread count. Not to be called concurrently.
   void process(std::span<const FrameCube> frames, std::vector<std::vector<Detection>>& out);
-  /// The processor of worker 0 (it processed frames[0] of the last batch).
+  /// The processor of worker 0 (the calling thread). It takes frames[0] of every batch first; the
+  /// maps it holds afterwards are those of the last frame it took (frames[0] only when it took no other).
   FrameProcessor& first() { return *workers_.front(); }
 
  private:
+  struct Pool;
+  void run_worker(std::size_t w);
+  void stop_helpers() noexcept;
   std::vector<std::unique_ptr<FrameProcessor>> workers_;
+  std::unique_ptr<Pool> pool_;  // null with one thread
 };
 
 }  // namespace drn
