@@ -277,10 +277,18 @@ void run_process(const ProcessArgs& a) {
              "range_std_m,velocity_std_mps,azimuth_std_deg,elevation_std_deg\n", csv.get());
 
   // Workers: construct (plan) in parallel (the FFTW planner is serialised, buffer set-up is not),
-  // then read and process frames w, w + N, ...
+  // then each takes the next unread frame, reads it and processes it. Frames go to whichever worker
+  // is free rather than w, w + N, ... to worker w, so that a worker that loses its core for a while
+  // (a shared machine) does not hold its whole share back (ParallelFrameProcessor does the same; see
+  // detection/src/frame_processor.cpp). A frame's detections do not depend on the worker.
   std::vector<std::unique_ptr<FrameProcessor>> procs(threads);
   ResultRing ring(4 * threads, opt.max_detections);
   std::vector<std::exception_ptr> errors(threads + 1);  // + 1: the plot thread
+  // Per worker: the frame whose reading or processing threw (0 for a set-up error). Frames are
+  // taken in index order and every frame taken is finished, so the lowest failing frame's error is
+  // the one reported, whatever the timing.
+  std::vector<std::size_t> error_frame(threads, 0);
+  std::size_t next_frame = 0;  // the next frame to read; under reader_mutex
   std::vector<double> processing_s(threads, 0.0), reading_s(threads, 0.0), setup_s(threads, 0.0);
   std::jthread plot_thread;
   double plot_maps_s = 0.0, plot_rd_s = 0.0, plot_ra_s = 0.0;
@@ -327,6 +335,7 @@ void run_process(const ProcessArgs& a) {
     }
   };
   auto worker = [&](std::size_t w) {
+    std::size_t i = 0;
     try {
       const auto t0 = Clock::now();
       procs[w] = std::make_unique<FrameProcessor>(radar, opt);
@@ -334,10 +343,12 @@ void run_process(const ProcessArgs& a) {
       FrameCube cube;
       std::vector<Detection> dets;
       dets.reserve(opt.max_detections);
-      for (std::size_t i = w; i < frames && !failed; i += threads) {
+      for (;;) {
         const auto tr = Clock::now();
         {
           std::lock_guard<std::mutex> lock(reader_mutex);
+          if (failed || next_frame >= frames) break;
+          i = next_frame++;
           reader->read_frame(i, cube);
         }
         const auto tp = Clock::now();
@@ -359,6 +370,7 @@ void run_process(const ProcessArgs& a) {
       }
     } catch (...) {
       errors[w] = std::current_exception();
+      error_frame[w] = i;
       failed = true;
       ring.abort();
     }
@@ -380,8 +392,11 @@ void run_process(const ProcessArgs& a) {
   if (plot_data) plot_thread = std::jthread(draw_plots, plot_data, hw_threads > 2);
   if (plot_thread.joinable()) plot_thread.join();
   const double t_plots = seconds_since(t_start);
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  std::size_t first_failed = threads;
+  for (std::size_t w = 0; w < threads; ++w)
+    if (errors[w] && (first_failed == threads || error_frame[w] < error_frame[first_failed])) first_failed = w;
+  if (first_failed < threads) std::rethrow_exception(errors[first_failed]);
+  if (errors[threads]) std::rethrow_exception(errors[threads]);  // the plots'
   const bool csv_ok = std::ferror(csv.get()) == 0;
   if (std::fclose(csv.release()) != 0 || !csv_ok) throw InputError("cannot write " + csv_tmp.string());
   pending.commit();
