@@ -129,6 +129,12 @@ DRN_VECD(8)
 DRN_VECD(16)
 #undef DRN_VECD
 #define DRN_INLINE __attribute__((always_inline)) inline
+/// The kernels' lambdas are always inlined too: a lambda's operator() does not inherit the target
+/// attribute of the clone it sits in, so out of line it is baseline-ISA code, and one that takes or
+/// returns the wide vectors then exchanges them with the clone's code in the wrong registers
+/// (-Wpsabi). Seen in a fused-pass experiment (2026-12-18): a row-pass lambda GCC left out of line
+/// wrote three quarters of the AVX-512 and AVX2 cube as zeros (the bit-identity tests caught it).
+#define DRN_INLINE_LAMBDA __attribute__((always_inline))
 template <class V>
 DRN_INLINE V loadv(const void* p) {
   V v;
@@ -234,7 +240,7 @@ DRN_INLINE void box_muller(U a, U b, const NoiseCoeffs& c, F& zr, F& zi) {
   const F t = m - 1.0f;  // exact (Sterbenz: m in [1/2, 2])
   // h(t) = sum_k p[k] t^k by Estrin's scheme (pairs, then t^2, t^4, t^8): a dependency chain of 4
   // multiply-adds instead of Horner's 8.
-  auto cst = [&c](std::size_t k) { return F{} + c.p[k]; };  // coefficient of t^k
+  auto cst = [&c](std::size_t k) DRN_INLINE_LAMBDA { return F{} + c.p[k]; };  // coefficient of t^k
   const F t2 = t * t;
   const F t4 = t2 * t2;
   const F t8 = t4 * t4;
@@ -417,7 +423,7 @@ DRN_INLINE void add_tones_body(float* re, float* im, std::size_t padded, const T
     const std::size_t end = std::min(padded, b0 + kBlock);
     // The lanes step only between the block's groups of 32 samples, not after the last one (whose
     // product would be discarded: a quarter of the multiplies of a 128-sample block).
-    auto group = [&](std::size_t n, auto step) {
+    auto group = [&](std::size_t n, auto step) DRN_INLINE_LAMBDA {
       #pragma GCC unroll 16
       for (std::size_t j = 0; j < 2 * S; ++j) {
         const std::size_t m = n + j * W;
@@ -572,7 +578,7 @@ DRN_INLINE void tone_steps_body(const double* w_re, const double* w_im, std::siz
   struct C {
     D re, im;
   };
-  auto mul = [](const C& a, const C& b) { return C{a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re}; };
+  auto mul = [](const C& a, const C& b) DRN_INLINE_LAMBDA { return C{a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re}; };
   for (std::size_t t0 = 0; t0 < n; t0 += WD) {
     C p[kLanes];
     p[0] = C{D{} + 1.0, D{}};
@@ -596,7 +602,7 @@ DRN_INLINE void tone_steps_body(const double* w_re, const double* w_im, std::siz
       // moves and shuffles took about 60 % of this kernel's samples (perf, AVX-512 clone); this
       // form takes 28 % less time for the whole kernel. One 8 x 8 block at a time (part, k half),
       // so that few vectors are live at once.
-      auto transpose8 = [](const FH* r, FH* out) {
+      auto transpose8 = [](const FH* r, FH* out) DRN_INLINE_LAMBDA {
         FH t[8], u[8];
         for (std::size_t q = 0; q < 4; ++q) {
           t[2 * q] = __builtin_shufflevector(r[2 * q], r[2 * q + 1], 0, 8, 1, 9, 4, 12, 5, 13);
@@ -725,7 +731,7 @@ DRN_INLINE std::size_t write_chirp_body(cf32* dst, const float* re, const float*
 #else
   const bool streaming = false;
 #endif
-  auto put = [streaming](float* p, F v) {
+  auto put = [streaming](float* p, F v) DRN_INLINE_LAMBDA {
 #if defined(__x86_64__) || defined(__i386__)
     if (streaming) {
       if constexpr (W == 4) {
