@@ -15,7 +15,7 @@ using tracking::kNumComponents;
 
 int add_radar_information(const StateVector& target, double rcs_m2, const RadarGeometry& radar,
                           const MeasurementNoiseModel& noise, const PlanningEnvironment* environment,
-                          StateMatrix& info) {
+                          StateMatrix& info, RadialVelocityInformation radial_velocity) {
   if (radar.components == 0 || !target.allFinite() || !radar.state.position_m.allFinite() ||
       !radar.state.velocity_mps.allFinite() || !(std::isfinite(rcs_m2) && rcs_m2 > 0.0)) {
     return 0;
@@ -31,6 +31,17 @@ int add_radar_information(const StateVector& target, double rcs_m2, const RadarG
   for (int c = 0; c < kNumComponents; ++c) {
     const auto bit = tracking::component_bit(static_cast<Component>(c));
     if ((radar.components & bit) == 0) continue;
+    if (bit == tracking::kRadialVelocityBit && radial_velocity != RadialVelocityInformation::kFull) {
+      if (radial_velocity == RadialVelocityInformation::kNone) continue;
+      // d(rr)/dv = u^T. Same refusals as the measurement model: no direction at the sensor itself,
+      // no information from a variance that is not positive and finite.
+      const double var = variance[static_cast<int>(Component::kRadialVelocity)];
+      if (!(range_m >= tracking::kMinRange_m) || !(var > 0.0) || !std::isfinite(var)) continue;
+      const Eigen::Vector3d u = (target_position - radar.state.position_m) / range_m;
+      info.bottomRightCorner<3, 3>().noalias() += (u / var) * u.transpose();
+      ++used;
+      continue;
+    }
     if (tracking::add_fisher_information(target, radar.state, bit, variance, info)) ++used;
   }
   return used;
@@ -55,9 +66,9 @@ StateMatrix information_from_covariance(const StateMatrix& P) {
 
 StateMatrix posterior_information(const StateVector& target, const StateMatrix& predicted_covariance, double rcs_m2,
                                   std::span<const RadarGeometry> radars, const MeasurementNoiseModel& noise,
-                                  const PlanningEnvironment* environment) {
+                                  const PlanningEnvironment* environment, RadialVelocityInformation radial_velocity) {
   StateMatrix info = information_from_covariance(predicted_covariance);
-  for (const RadarGeometry& r : radars) add_radar_information(target, rcs_m2, r, noise, environment, info);
+  for (const RadarGeometry& r : radars) add_radar_information(target, rcs_m2, r, noise, environment, info, radial_velocity);
   return info;
 }
 
@@ -233,6 +244,15 @@ const char* to_string(InformationBlock b) {
   switch (b) {
     case InformationBlock::kPosition: return "position";
     case InformationBlock::kPositionVelocity: return "position_velocity";
+  }
+  return "?";
+}
+
+const char* to_string(RadialVelocityInformation r) {
+  switch (r) {
+    case RadialVelocityInformation::kFull: return "full";
+    case RadialVelocityInformation::kVelocityOnly: return "velocity_only";
+    case RadialVelocityInformation::kNone: return "none";
   }
   return "?";
 }

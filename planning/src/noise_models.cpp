@@ -1,5 +1,6 @@
 #include "drn/planning/noise_models.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -50,6 +51,8 @@ ArticleNoiseModel::ArticleNoiseModel(const ArticleNoiseParameters& p) : p_(p) {
   require_positive(p.bearing_sigma_rad, "bearing_sigma_rad");
   require_positive(p.radial_velocity_sigma_mps, "radial_velocity_sigma_mps");
   require_positive(p.min_range_sigma_m, "min_range_sigma_m");
+  require_non_negative(p.radial_velocity_reference_range_m, "radial_velocity_reference_range_m");
+  require_positive(p.radial_velocity_reference_rcs_m2, "radial_velocity_reference_rcs_m2");
 }
 
 bool ArticleNoiseModel::variances(double range_m, double rcs_m2, ComponentVariances& variance) const {
@@ -62,8 +65,14 @@ bool ArticleNoiseModel::variances(double range_m, double rcs_m2, ComponentVarian
   variance[static_cast<int>(tracking::Component::kRange)] = sigma_r * sigma_r;
   variance[static_cast<int>(tracking::Component::kAzimuth)] = var_b;
   variance[static_cast<int>(tracking::Component::kElevation)] = var_b;
-  variance[static_cast<int>(tracking::Component::kRadialVelocity)] =
-      p_.radial_velocity_sigma_mps * p_.radial_velocity_sigma_mps;
+  double sigma_rr = p_.radial_velocity_sigma_mps;
+  if (p_.radial_velocity_reference_range_m > 0.0) {
+    const double d_rr = range_m / p_.radial_velocity_reference_range_m;
+    sigma_rr *= d_rr * d_rr / std::sqrt(rcs_m2 / p_.radial_velocity_reference_rcs_m2);
+    if (!std::isfinite(sigma_rr)) return false;  // astronomically far, as for the range
+    sigma_rr = std::max(sigma_rr, 1e-9);  // at the radar itself: positive, like min_range_sigma_m
+  }
+  variance[static_cast<int>(tracking::Component::kRadialVelocity)] = sigma_rr * sigma_rr;
   return std::isfinite(variance[0]) && variance[0] > 0.0;
 }
 

@@ -331,7 +331,7 @@ void WaypointPlanner::make_context(const PlanningProblem& problem, Context& ctx)
   ctx.base_info = ctx.target_valid ? information_from_covariance(t.covariance) : StateMatrix::Zero();
   if (ctx.target_valid) {
     for (const PlannedRadar& o : problem.others) {
-      add_radar_information(t.state, t.rcs_m2, o.geometry, *noise_, environment_, ctx.base_info);
+      add_radar_information(t.state, t.rcs_m2, o.geometry, *noise_, environment_, ctx.base_info, c.radial_velocity);
     }
   }
 
@@ -392,7 +392,8 @@ double WaypointPlanner::evaluate(const Context& ctx, const Eigen::Vector3d& p) c
     RadarGeometry own = ctx.problem->self;
     own.state.position_m = p;
     own.state.velocity_mps = (p - ctx.p0) / config_.slot_s;
-    add_radar_information(ctx.problem->target.state, ctx.problem->target.rcs_m2, own, *noise_, environment_, info);
+    add_radar_information(ctx.problem->target.state, ctx.problem->target.rcs_m2, own, *noise_, environment_, info,
+                          config_.radial_velocity);
   }
   return evaluate_criterion(info, config_.criterion, config_.block, config_.eigenvalue_floor);
 }

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "drn/planning/fisher_information.hpp"
+#include "drn/planning/waypoint_planner.hpp"
 #include "drn/tracking/measurement_models.hpp"
 
 namespace {
@@ -103,6 +104,88 @@ TEST(FisherInformation, RangeAndBearingExplicitFormulaIn2D) {
   const Eigen::Vector3d u_perp(0.8, -0.6, 0.0);
   const Eigen::Matrix3d expected = u_perp * u_perp.transpose() / (0.05 * 0.05 * 50.0 * 50.0);
   EXPECT_LE((info.topLeftCorner<3, 3>() - expected).cwiseAbs().maxCoeff(), 1e-12 * expected.norm());
+}
+
+TEST(FisherInformation, RadialVelocityTermsFullVelocityOnlyAndNone) {
+  // The radial velocity rr = u.(v - v_s) tells about the velocity through d(rr)/dv = u^T, u the
+  // line-of-sight unit vector (here (-0.6, -0.8, 0) x 0.8 + (0, 0, 0.6) of the 3-4-5 geometry below),
+  // so velocity-only information is u u^T / var in the velocity block and nothing else.
+  const ConstantNoiseModel noise({2.0, 0.05, 0.05, 0.2});
+  StateVector x;
+  x << 10.0, -5.0, 10.0, 1.2, -0.4, 0.1;
+  RadarGeometry radar;
+  radar.state.position_m = Eigen::Vector3d(10.0 + 24.0, -5.0 + 32.0, 10.0 - 30.0);  // r = 50
+  radar.state.velocity_mps = Eigen::Vector3d(0.5, 2.0, -1.0);
+  radar.components = drn::tracking::kRadialVelocityBit;
+  const Eigen::Vector3d u(-0.48, -0.64, 0.6);
+  StateMatrix info = StateMatrix::Zero();
+  ASSERT_EQ(add_radar_information(x, 1.0, radar, noise, nullptr, info, RadialVelocityInformation::kVelocityOnly), 1);
+  const Eigen::Matrix3d expected = u * u.transpose() / (0.2 * 0.2);
+  EXPECT_LE((info.bottomRightCorner<3, 3>() - expected).cwiseAbs().maxCoeff(), 1e-13 * expected.norm());
+  EXPECT_EQ(info.topRows<3>().cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((info.bottomLeftCorner<3, 3>().cwiseAbs().maxCoeff()), 0.0);
+
+  // kFull: the finite-difference reference, whose velocity block is the same u u^T / var and whose
+  // position block is not zero here (the target moves across the line of sight).
+  StateMatrix full = StateMatrix::Zero();
+  ASSERT_EQ(add_radar_information(x, 1.0, radar, noise, nullptr, full, RadialVelocityInformation::kFull), 1);
+  const StateMatrix ref = fim_reference(x, radar.state, drn::tracking::kRadialVelocityBit, {4.0, 0.0025, 0.0025, 0.04});
+  EXPECT_LE((full - ref).cwiseAbs().maxCoeff(), 1e-7 * ref.cwiseAbs().maxCoeff());
+  EXPECT_LE((full.bottomRightCorner<3, 3>() - expected).cwiseAbs().maxCoeff(), 1e-12 * expected.norm());
+  EXPECT_GT((full.topLeftCorner<3, 3>().norm()), 1e-3 * expected.norm());
+
+  // kNone: nothing; with range too, exactly the range's information.
+  info.setZero();
+  EXPECT_EQ(add_radar_information(x, 1.0, radar, noise, nullptr, info, RadialVelocityInformation::kNone), 0);
+  EXPECT_EQ(info.cwiseAbs().maxCoeff(), 0.0);
+  radar.components = drn::tracking::kRadialVelocityBit | kRangeBit;
+  StateMatrix range_only = StateMatrix::Zero();
+  ASSERT_EQ(add_radar_information(x, 1.0, radar, noise, nullptr, info, RadialVelocityInformation::kNone), 1);
+  RadarGeometry ranging = radar;
+  ranging.components = kRangeBit;
+  ASSERT_EQ(add_radar_information(x, 1.0, ranging, noise, nullptr, range_only), 1);
+  EXPECT_EQ((info - range_only).cwiseAbs().maxCoeff(), 0.0);
+
+  // posterior_information passes the choice on.
+  const RadarGeometry radars[] = {radar};
+  const StateMatrix prior = StateMatrix::Identity();
+  const StateMatrix post =
+      posterior_information(x, prior, 1.0, radars, noise, nullptr, RadialVelocityInformation::kVelocityOnly);
+  StateMatrix expected_post = StateMatrix::Identity() + range_only;
+  expected_post.bottomRightCorner<3, 3>() += expected;
+  EXPECT_LE((post - expected_post).cwiseAbs().maxCoeff(), 1e-12 * expected_post.norm());
+}
+
+TEST(FisherInformation, PlannerCriterionCountsDopplerVelocityInformationWhenConfigured) {
+  // With a diagonal prior and the velocity-only Doppler term, J_pv = 0, so the 6x6 log det splits into
+  // log det M_p + log det J_vv, and the Doppler of the UAV at p adds, by the matrix determinant lemma,
+  //   log(1 + u^T J_vv0^-1 u / var)   (J_vv0: prior velocity information, u: line of sight from p).
+  const ConstantNoiseModel noise({2.0, 0.05, 0.05, 0.1});
+  PlannerConfig cfg;
+  cfg.block = InformationBlock::kPositionVelocity;
+  PlanningProblem problem;
+  problem.self.state.position_m = Eigen::Vector3d(0.0, 0.0, 60.0);
+  problem.self.components = kRangeBit | drn::tracking::kRadialVelocityBit;
+  problem.target.state << 40.0, 0.0, 10.0, 1.0, 0.5, 0.0;
+  problem.target.covariance = StateMatrix::Zero();
+  problem.target.covariance.diagonal() << 4.0, 4.0, 1.0, 0.04, 0.04, 0.001;  // vertical velocity well known
+  const Eigen::Vector3d p(-20.0, 30.0, 45.0);
+  const Eigen::Vector3d u = (problem.target.state.head<3>() - p).normalized();
+  const Eigen::Vector3d jvv0_inv(0.04, 0.04, 0.001);
+  const double lemma = std::log1p(u.cwiseProduct(u).dot(jvv0_inv) / (0.1 * 0.1));
+  cfg.radial_velocity = RadialVelocityInformation::kNone;
+  const double without = WaypointPlanner(cfg, noise, nullptr).criterion_at(problem, p);
+  cfg.radial_velocity = RadialVelocityInformation::kVelocityOnly;
+  const double with = WaypointPlanner(cfg, noise, nullptr).criterion_at(problem, p);
+  // log det of 6x6 matrices with entries up to 1e3: round-off ~1e-13 absolute.
+  EXPECT_NEAR(with - without, lemma, 1e-9) << "lemma " << lemma;
+  // The lower line of sight (more horizontal: the poorly known horizontal velocity) gains more.
+  const Eigen::Vector3d low(-60.0, 30.0, 20.0);
+  PlannerConfig none_cfg = cfg;
+  none_cfg.radial_velocity = RadialVelocityInformation::kNone;
+  EXPECT_GT(WaypointPlanner(cfg, noise, nullptr).criterion_at(problem, low) -
+                WaypointPlanner(none_cfg, noise, nullptr).criterion_at(problem, low),
+            with - without);
 }
 
 class BlockEverything final : public PlanningEnvironment {

@@ -31,6 +31,40 @@ TEST(NoiseModels, ArticleRangingLawAndConstantBearing) {
   EXPECT_FALSE(m.variances(std::nan(""), 0.1, v));
 }
 
+TEST(NoiseModels, ArticleDopplerErrorGrowsLikeTheRangeErrorWhenItHasAReference) {
+  // radial_velocity_reference_range_m > 0: sigma_rr = 0.1 m/s (d / 50 m)^2 / sqrt(RCS / 0.1 m^2),
+  // written out here; the other components as with the constant law.
+  ArticleNoiseParameters p;
+  p.radial_velocity_reference_range_m = 50.0;
+  p.radial_velocity_reference_rcs_m2 = 0.1;
+  const ArticleNoiseModel m(p);
+  const ArticleNoiseModel constant;
+  for (const double d : {12.5, 50.0, 100.0, 280.0}) {
+    for (const double rcs : {0.1, 0.4, 2.0}) {
+      ComponentVariances v{}, c{};
+      ASSERT_TRUE(m.variances(d, rcs, v));
+      ASSERT_TRUE(constant.variances(d, rcs, c));
+      const double expected = 0.1 * (d / 50.0) * (d / 50.0) / std::sqrt(rcs / 0.1);
+      EXPECT_NEAR(std::sqrt(v[3]), expected, 1e-13 * expected) << d << " m, " << rcs << " m^2";
+      EXPECT_EQ(v[0], c[0]);
+      EXPECT_EQ(v[1], c[1]);
+      EXPECT_EQ(v[2], c[2]);
+      EXPECT_NEAR(std::sqrt(c[3]), 0.1, 1e-15);  // the default stays constant
+    }
+  }
+  ArticleNoiseParameters bad;
+  bad.radial_velocity_reference_range_m = -1.0;
+  try {
+    ArticleNoiseModel b(bad);
+    FAIL() << "no error";
+  } catch (const drn::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("radial_velocity_reference_range_m"), std::string::npos) << e.what();
+  }
+  bad = {};
+  bad.radial_velocity_reference_rcs_m2 = 0.0;
+  EXPECT_THROW(ArticleNoiseModel{bad}, drn::ConfigError);
+}
+
 TEST(NoiseModels, SnrModelFollowsRadarEquation) {
   SnrNoiseParameters p;
   p.reference_snr = 400.0;

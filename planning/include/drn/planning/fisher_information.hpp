@@ -34,12 +34,23 @@ struct RadarGeometry {
   ComponentMask components = 0;    ///< components it measures (tracking::kRangeBit | ...)
 };
 
+/// What the information takes from a radial-velocity (Doppler) component rr = u^T (v - v_s), with
+/// u = (p - p_s) / r the line-of-sight unit vector and r = |p - p_s|:
+///   kFull: the whole Jacobian [ (v - v_s - rr u)^T / r , u^T ], as the EKF uses it. Its position part
+///     (the cross-range relative velocity over the range) rests on the velocity estimate, which a
+///     fresh or manoeuvring track does not have.
+///   kVelocityOnly: only d(rr)/dv = u^T, i.e. u u^T / var added to the velocity block: what the line
+///     of sight tells about the target velocity, a function of the geometry (and the noise law) alone.
+///   kNone: the component contributes nothing (the geometric components only).
+enum class RadialVelocityInformation { kFull, kVelocityOnly, kNone };
+
 /// Adds the information of one radar about the target state `target` to `info`. `environment` may be
 /// null (open sky). Returns the number of components that contributed (0 = no information: blocked,
 /// not detected or degenerate). Never throws; a non-finite input contributes nothing.
 int add_radar_information(const StateVector& target, double rcs_m2, const RadarGeometry& radar,
                           const MeasurementNoiseModel& noise, const PlanningEnvironment* environment,
-                          StateMatrix& info);
+                          StateMatrix& info,
+                          RadialVelocityInformation radial_velocity = RadialVelocityInformation::kFull);
 
 /// Information of a Gaussian prior of covariance P: P^-1. P is symmetrised; eigen-directions with
 /// variance <= 0 or not finite (a component the prior knows nothing about) get zero information, so
@@ -49,7 +60,8 @@ StateMatrix information_from_covariance(const StateMatrix& P);
 /// information_from_covariance(P_pred) + sum over radars of add_radar_information.
 StateMatrix posterior_information(const StateVector& target, const StateMatrix& predicted_covariance,
                                   double rcs_m2, std::span<const RadarGeometry> radars,
-                                  const MeasurementNoiseModel& noise, const PlanningEnvironment* environment);
+                                  const MeasurementNoiseModel& noise, const PlanningEnvironment* environment,
+                                  RadialVelocityInformation radial_velocity = RadialVelocityInformation::kFull);
 
 /// Optimal-design criteria, all to be MAXIMISED, on an information matrix M:
 ///   kD: log det M                        (D-optimal: smallest confidence-ellipsoid volume)
@@ -87,5 +99,6 @@ double evaluate_criterion(const StateMatrix& info, Criterion c, InformationBlock
 
 const char* to_string(Criterion c);
 const char* to_string(InformationBlock b);
+const char* to_string(RadialVelocityInformation r);
 
 }  // namespace drn::planning

@@ -40,14 +40,20 @@ class ConstantNoiseModel final : public MeasurementNoiseModel {
 ///   bearing (azimuth and elevation) 10 degrees whatever the distance and RCS;
 ///   radial velocity: the article states none; we take 0.1 m/s, about the velocity-bin width
 ///   lambda / (2 L M Tc) = 0.12 m/s of the default AWR1843 drone configuration (128 loops x 3 TDM
-///   slots x 42 us) over sqrt(12) plus margin, constant like the bearing error.
+///   slots x 42 us) over sqrt(12) plus margin. Constant like the bearing error when
+///   radial_velocity_reference_range_m = 0; otherwise it grows like the range error,
+///     sigma_rr = radial_velocity_sigma_mps * (d / d_rr)^2 / sqrt(RCS / RCS_rr),
+///   the 1 / sqrt(SNR) of a frequency estimate's CRLB with the radar equation's SNR ~ RCS / d^4 (the
+///   law the signal chain's SnrNoiseModel follows for every component).
 /// The range variance is floored at min_range_sigma_m^2 so that it stays positive at d -> 0.
 struct ArticleNoiseParameters {
   double range_sigma_ref_m = 0.001;          ///< sigma_0r (m) at the reference distance and RCS
   double reference_range_m = 1.0;            ///< d_ref (m)
   double reference_rcs_m2 = 1.0;             ///< RCS_ref (m^2)
   double bearing_sigma_rad = 0.17453292519943295;  ///< 10 degrees
-  double radial_velocity_sigma_mps = 0.1;    ///< our stated Doppler error (m/s)
+  double radial_velocity_sigma_mps = 0.1;    ///< our stated Doppler error (m/s), at d_rr and RCS_rr if d_rr > 0
+  double radial_velocity_reference_range_m = 0.0;  ///< d_rr (m); 0 = the Doppler error is constant
+  double radial_velocity_reference_rcs_m2 = 1.0;   ///< RCS_rr (m^2), used when d_rr > 0
   double min_range_sigma_m = 1e-6;           ///< floor of sigma_r (m)
 };
 

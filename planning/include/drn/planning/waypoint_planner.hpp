@@ -130,6 +130,11 @@ struct PlannerConfig {
   bool keep_braking_distance = true;
   Criterion criterion = Criterion::kD;
   InformationBlock block = InformationBlock::kPosition;
+  /// What a radar's radial-velocity component contributes (RadialVelocityInformation; kFull = the
+  /// EKF's Jacobian). kVelocityOnly with kPositionVelocity: the planner also seeks line-of-sight
+  /// directions that tell the target velocity; only sensible with a Doppler error that grows with the
+  /// range (a constant one makes that information free at any distance: ArticleNoiseParameters).
+  RadialVelocityInformation radial_velocity = RadialVelocityInformation::kFull;
   double eigenvalue_floor = kDefaultEigenvalueFloor;
   int sphere_directions = 48;                ///< Fibonacci-sphere directions (>= 0)
   int ring_directions = 16;                  ///< horizontal directions (>= 0)
