@@ -247,6 +247,12 @@ void FrameProcessor::range_azimuth_map(std::vector<float>& out) {
 // the frames are taken one at a time from a shared counter, so the other worker goes on with them,
 // and the helper threads live as long as the processor, so that process() allocates nothing (no
 // std::thread, no error vector per batch).
+// After (BM_FramesParallel/awr1843, old and new builds alternated, 20 runs each of 5 x 0.1 s, the
+// bench's session given the CPU over the other sessions (autogroup nice -20), so near-quiet): 2/1
+// ratio median 1.97x, 1.68-2.16x, 2 runs below 1.7x (before: median 1.47x, 1.32-2.11x, 16 below);
+// 16-frame batch on 2 threads 7.1-8.7 ms (before 8.0-12.9 ms). The runs under 1.7x fell in a period
+// when one vCPU was 22 % slower than the other (16 frames on one thread pinned to each: 14.1-14.6 vs
+// 17.0-18.6 ms): with whole frames as the unit, the ceiling is then ~1.78x against the fast one.
 struct ParallelFrameProcessor::Pool {
   // One batch, written by process() before the generation is bumped (the release of `generation`
   // publishes it), read by the helpers after they see the new generation.
