@@ -1,5 +1,7 @@
 #include "drn/sim/scenario.hpp"
 
+#include "drn/sim/world.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <fstream>
@@ -357,6 +359,8 @@ void validate(const Scenario& s, const std::string& src) {
             "target.start_m", s.target.start_m[a], "inside target.bounds_min_m .. bounds_max_m");
   }
   require(s.target.building_clearance_m >= 0.0, src, "target.building_clearance_m", s.target.building_clearance_m, ">= 0");
+  // The steering needs room for its turning circle at the start (world.hpp); said here, at load time.
+  check_target_start(s.target, s.buildings, s.time.slot_s, src + ": target");
   require(s.noise.range_sigma_ref_m > 0.0, src, "noise.range_sigma_ref_m", s.noise.range_sigma_ref_m, "> 0");
   require(s.noise.reference_range_m > 0.0, src, "noise.reference_range_m", s.noise.reference_range_m, "> 0");
   require(s.noise.reference_rcs_m2 > 0.0, src, "noise.reference_rcs_m2", s.noise.reference_rcs_m2, "> 0");

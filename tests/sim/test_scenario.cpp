@@ -71,7 +71,21 @@ TEST(Scenario, BadInputNamesKeyAndValue) {
   j["network"]["packet_loss_probability"] = 1.5;
   EXPECT_NE(error_of(j).find("network.packet_loss_probability"), std::string::npos);
 
+  // A target start without room for its turning circle (the default city's street crossing at 1.5 m/s
+  // and 1 deg/s: radius 86 m) is refused at load time, naming the key and the radius.
+  j = to_json(Scenario{});
+  j["target"]["max_turn_rate_deg_per_s"] = 1.0;
+  const std::string no_room = error_of(j);
+  EXPECT_NE(no_room.find("target.start_m"), std::string::npos) << no_room;
+  EXPECT_NE(no_room.find("turning circle"), std::string::npos) << no_room;
+
   EXPECT_THROW(load_scenario("does/not/exist.json"), InputError);
+}
+
+// Every scenario file of the repository loads (the dense city's 20 m streets need its own turn rate).
+TEST(Scenario, RepositoryScenariosLoad) {
+  for (const char* name : {"default", "faults", "faults_dense_city", "signal_matched"})
+    EXPECT_NO_THROW(load_scenario(std::string(DRN_SOURCE_DIR) + "/scenarios/" + name + ".json")) << name;
 }
 
 TEST(Scenario, MissingKeysKeepDefaults) {

@@ -1,11 +1,13 @@
 // World: line of sight through the city (segment-box slab tests) against hand-made cases, and the
 // target's random walk statistics.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
 
 #include <gtest/gtest.h>
 
+#include "drn/data/errors.hpp"
 #include "drn/sim/world.hpp"
 
 namespace drn::sim {
@@ -71,6 +73,9 @@ TEST(TargetRandomWalk, SpeedAndHeadingIncrementStatistics) {
   s.bounds_max_m = {1e6, 1e6};
   s.speed_mps = 1.5;
   s.heading_noise_rad_per_sqrt_s = 0.2;
+  // The rate limit bounds the whole heading change of a slot (wander included); here it is set to 180 deg
+  // per slot (22 sigma of the 8.1 deg increments), so the increments are the wander's alone.
+  s.max_turn_rate_deg_per_s = 360.0;
   const World open({}, 0.0);
   std::mt19937_64 rng(7);
   const double dt = 0.5;
@@ -98,21 +103,110 @@ TEST(TargetRandomWalk, SpeedAndHeadingIncrementStatistics) {
   EXPECT_NEAR(sum / m, 0.0, 3.29 * std::sqrt(expected / m));
 }
 
-// In the default city the walk never enters a building (with its clearance) nor leaves the bounds.
-TEST(TargetRandomWalk, StaysInTheStreets) {
+// Heading change (rad) from sample k-1's velocity to sample k's.
+double heading_change(const std::vector<TargetSample>& walk, std::size_t k) {
+  const Eigen::Vector3d& a = walk[k - 1].velocity_mps;
+  const Eigen::Vector3d& b = walk[k].velocity_mps;
+  return std::remainder(std::atan2(b.y(), b.x()) - std::atan2(a.y(), a.x()), 2 * std::numbers::pi);
+}
+
+// In the default city the walk never enters a building (with its clearance) nor leaves the bounds, flies
+// at constant speed (never stops) and never turns faster than its rate limit (8 deg per 1 s slot; the
+// previous steering turned at once, by up to 65 deg in a slot, when its next step was blocked, and its
+// wander was added on top of the limit turn). Round-off allowance 1e-9 rad.
+TEST(TargetRandomWalk, StaysInTheStreetsWithinTheTurnRateLimit) {
   const Scenario sc;
   const World w(sc.buildings, 0.0);
-  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+  const double max_turn = sc.target.max_turn_rate_deg_per_s * std::numbers::pi / 180.0;
+  double largest = 0.0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
     std::mt19937_64 rng(seed);
     const auto walk = target_random_walk(sc.target, w, 1.0, 300, rng);
-    for (const TargetSample& t : walk) {
+    for (std::size_t k = 0; k < walk.size(); ++k) {
+      const TargetSample& t = walk[k];
       ASSERT_FALSE(w.blocked_point(t.position_m, sc.target.building_clearance_m - 1e-9));
       ASSERT_GE(t.position_m.x(), sc.target.bounds_min_m[0]);
       ASSERT_LE(t.position_m.x(), sc.target.bounds_max_m[0]);
       ASSERT_GE(t.position_m.y(), sc.target.bounds_min_m[1]);
       ASSERT_LE(t.position_m.y(), sc.target.bounds_max_m[1]);
+      ASSERT_NEAR(t.velocity_mps.norm(), sc.target.speed_mps, 1e-12) << "seed " << seed << " slot " << k;
+      if (k > 0) largest = std::max(largest, std::abs(heading_change(walk, k)));
+      if (k > 0) ASSERT_LE(std::abs(heading_change(walk, k)), max_turn + 1e-9) << "seed " << seed << " slot " << k;
     }
   }
+  // The limit is reached (the avoidance does use it), so the check above is not vacuous.
+  EXPECT_GT(largest, 0.9 * max_turn);
+}
+
+// A closed corridor 26 m wide (the bounds; no buildings): the target must U-turn at each end. The circle
+// of turning at 8 deg per 1.5 m step has radius 1.5 / (2 sin 4 deg) = 10.75 m, so a U-turn needs 21.5 m
+// of the 26: possible, but only if it is started early and on the right side. The previous steering
+// (look 20 m ahead along the heading, turn at the limit, at once if the next step was blocked) turned
+// abruptly at the ends. 600 slots = 900 m, about eight U-turns per walk.
+TEST(TargetRandomWalk, UTurnsInAClosedCorridorWithinTheTurnRateLimit) {
+  TargetSettings s;
+  s.start_m = {50.0, 13.0, 10.0};
+  s.bounds_min_m = {0.0, 0.0};
+  s.bounds_max_m = {100.0, 26.0};
+  const World open({}, 0.0);
+  const double max_turn = s.max_turn_rate_deg_per_s * std::numbers::pi / 180.0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    std::mt19937_64 rng(seed);
+    const auto walk = target_random_walk(s, open, 1.0, 600, rng);
+    int reversals = 0;
+    for (std::size_t k = 1; k < walk.size(); ++k) {
+      const Eigen::Vector3d& p = walk[k].position_m;
+      ASSERT_TRUE(p.x() >= 0.0 && p.x() <= 100.0 && p.y() >= 0.0 && p.y() <= 26.0) << "seed " << seed << " slot " << k;
+      ASSERT_LE(std::abs(heading_change(walk, k)), max_turn + 1e-9) << "seed " << seed << " slot " << k;
+      if (walk[k].velocity_mps.x() * walk[k - 1].velocity_mps.x() < 0.0) ++reversals;
+    }
+    EXPECT_GE(reversals, 4) << "seed " << seed;  // it does fly end to end
+  }
+}
+
+// Soft reflection: in front of a straight wall (the bound x = 100 m, nothing else, no wander) the first
+// avoidance turn is at most half the limit. It is made when the straight look-ahead (14 steps = 21 m for
+// look_ahead_m 20) first meets the wall, i.e. the wall is at least 19.5 m ahead; the arc turning away at
+// 4 deg per step reaches at most sum_{i=1..14} 1.5 cos(beta + 4i deg) towards the wall (17.5 m head-on,
+// less at any incidence beta, while 19.5 cos(beta) is available up to beta = 85 deg), so it is free. The
+// previous steering turned at the limit (plus the wander) as soon as the look-ahead was blocked.
+TEST(TargetRandomWalk, FirstAvoidanceTurnAtAWallIsGentle) {
+  TargetSettings s;
+  s.start_m = {0.0, 0.0, 10.0};
+  s.bounds_min_m = {-1e4, -1e4};
+  s.bounds_max_m = {100.0, 1e4};
+  s.heading_noise_rad_per_sqrt_s = 0.0;
+  const World open({}, 0.0);
+  const double max_turn = s.max_turn_rate_deg_per_s * std::numbers::pi / 180.0;
+  int walks_turning = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    std::mt19937_64 rng(seed);
+    const auto walk = target_random_walk(s, open, 1.0, 200, rng);
+    for (std::size_t k = 1; k < walk.size(); ++k) {
+      const double turn = std::abs(heading_change(walk, k));
+      if (turn == 0.0) continue;
+      ++walks_turning;
+      EXPECT_LE(turn, 0.5 * max_turn + 1e-12) << "seed " << seed << " slot " << k;
+      break;
+    }
+  }
+  EXPECT_GE(walks_turning, 10);  // about half the start headings face the wall (cos > 0.5 reaches it in 200 s)
+}
+
+// No heading at the start leaves room for the limit-turn circle: a clear error, not abrupt turns. The
+// 20 m corridor is narrower than the 21.5 m circle at 8 deg/s; at 45 deg/s (radius 1.96 m) it has room.
+TEST(TargetRandomWalk, StartWithoutRoomToTurnIsRejected) {
+  TargetSettings s;
+  s.start_m = {50.0, 10.0, 10.0};
+  s.bounds_min_m = {0.0, 0.0};
+  s.bounds_max_m = {100.0, 20.0};
+  const World open({}, 0.0);
+  std::mt19937_64 rng(1);
+  EXPECT_THROW(target_random_walk(s, open, 1.0, 10, rng), InputError);
+  EXPECT_THROW(check_target_start(s, {}, 1.0, "test"), InputError);
+  s.max_turn_rate_deg_per_s = 45.0;
+  EXPECT_NO_THROW(check_target_start(s, {}, 1.0, "test"));
+  EXPECT_EQ(target_random_walk(s, open, 1.0, 10, rng).size(), 10u);
 }
 
 }  // namespace

@@ -84,9 +84,10 @@ struct TargetSettings {
   double heading_noise_rad_per_sqrt_s = 0.03;    ///< heading random walk density (chosen: a smooth path, heading
                                                  ///< sigma 0.42 rad over 200 s; the article's 0.13-0.34 m/s
                                                  ///< velocity RMSE needs a nearly unaccelerated target)
-  /// Steering (chosen): the target looks look_ahead_m along its heading and, if that stretch is not
-  /// free (a wall, the bounds), turns towards the nearest free heading at no more than
-  /// max_turn_rate_deg_per_s; only when its very next step is blocked does it turn at once.
+  /// Steering (chosen; see target_random_walk): the target looks look_ahead_m along its heading and, if
+  /// that stretch is not free (a wall, the bounds), turns towards the nearest free heading, softly, at
+  /// no more than max_turn_rate_deg_per_s in total (wander included), and only into states from which a
+  /// full turn at that rate is free, so it never turns at once.
   double max_turn_rate_deg_per_s = 8.0;  ///< turn radius 10.7 m at 1.5 m/s: a U-turn fits a 36 m street
   double look_ahead_m = 20.0;            ///< about twice the turn radius
   double rcs_m2 = 0.1;                           ///< article

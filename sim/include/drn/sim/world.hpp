@@ -3,6 +3,7 @@
 // random walk through the streets.
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -36,16 +37,27 @@ struct TargetSample {
   Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
 };
 
-/// The article's target: a random walk at constant speed. Each slot the heading (horizontal direction)
-/// takes a Gaussian increment N(0, sigma^2 dt) and the target moves speed * dt along it at its constant
-/// altitude. A heading whose next step, or whose point 4 steps ahead, would enter a building (closer
-/// than the clearance) or leave the bounds is turned instead by the smallest multiple of 15 deg (left
-/// first, then right) that is free, so the target walks the streets and turns gradually at corners
-/// (then only the next step is required free); with no free direction it stops for that slot.
-/// velocity_mps of sample k is the velocity over [t_k, t_k+1] (constant speed), of the last sample the
-/// previous one's. Deterministic for the generator's state.
+/// The article's target: a random walk at constant speed and altitude, smooth at all times. Each slot
+/// the heading (horizontal direction) takes a Gaussian increment N(0, sigma^2 dt) (the wander); if the
+/// look-ahead stretch along it (look_ahead_m, sampled every step) is not free (a wall closer than the
+/// clearance, the bounds), the target picks the nearest heading (5 deg grid, the side of its last
+/// avoidance turn first) whose stretch is free and turns towards it by the fraction step / (free
+/// distance left) of the heading error: gently when the wall is far, harder as it nears (a soft
+/// reflection). The total turn of a slot never exceeds max_turn_rate_deg_per_s * dt, and the target
+/// only takes steps after which one of its two circles of turning at that limit is free (inside the
+/// bounds, clear of every building), the turn nearest the desired one; from such a state the limit turn
+/// towards the free circle is always available, so it never needs a sharper turn or a stop (no abrupt
+/// turn, whatever the walls). velocity_mps of sample k is the velocity over [t_k, t_k+1] (constant
+/// speed), of the last sample the previous one's. Deterministic for the generator's state. Throws
+/// drn::InputError if no heading at the start has a free turning circle (see check_target_start).
 std::vector<TargetSample> target_random_walk(const TargetSettings& settings, const World& world, double slot_s,
                                              int slots, std::mt19937_64& rng);
+
+/// Throws drn::InputError naming `where` if no heading at settings.start_m leaves the target a free
+/// circle of turning at its rate limit (radius step / (2 sin(max_turn / 2)), step = speed * slot_s):
+/// such a start cannot be steered without abrupt turns. A target with zero speed always passes.
+void check_target_start(const TargetSettings& settings, const std::vector<Building>& buildings, double slot_s,
+                        const std::string& where);
 
 /// Splitmix64: derives independent seeds (per run, per stream) from one seed.
 std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t stream);
