@@ -52,9 +52,10 @@ struct ArticleNoiseParameters {
   double reference_rcs_m2 = 1.0;             ///< RCS_ref (m^2)
   double bearing_sigma_rad = 0.17453292519943295;  ///< 10 degrees
   double radial_velocity_sigma_mps = 0.1;    ///< our stated Doppler error (m/s), at d_rr and RCS_rr if d_rr > 0
+  double min_range_sigma_m = 1e-6;           ///< floor of sigma_r (m)
+  // Last, so that positional initialisers written before them keep their meaning.
   double radial_velocity_reference_range_m = 0.0;  ///< d_rr (m); 0 = the Doppler error is constant
   double radial_velocity_reference_rcs_m2 = 1.0;   ///< RCS_rr (m^2), used when d_rr > 0
-  double min_range_sigma_m = 1e-6;           ///< floor of sigma_r (m)
 };
 
 class ArticleNoiseModel final : public MeasurementNoiseModel {
