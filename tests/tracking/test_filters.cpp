@@ -146,6 +146,45 @@ TEST_P(FilterTest, PredictionThatOverflowsIsRefusedAndStateKept) {
   EXPECT_EQ(f->health().last_fault_bits, kFaultPredictionNotSpd);
 }
 
+// The covariance and the innovation covariance are symmetrised after every step, so they must be
+// symmetric bit for bit, not only to round-off: F P F^T, the Joseph form and the sigma-point sums are
+// not exactly symmetric in floating point, and an in-place M = (M + M^T) / 2 reads elements it has
+// already overwritten (aliasing) and leaves them unequal. Correlated, unround numbers make the
+// round-off asymmetry appear; the check is exact (==), the only tolerance that a symmetrisation allows.
+template <typename Matrix>
+int asymmetric_pairs(const Matrix& m) {
+  int n = 0;
+  for (int i = 0; i < m.rows(); ++i)
+    for (int j = i + 1; j < m.cols(); ++j) n += (m(i, j) != m(j, i)) ? 1 : 0;
+  return n;
+}
+
+TEST_P(FilterTest, CovarianceAndInnovationCovarianceAreExactlySymmetric) {
+  auto f = make(GetParam());
+  // A full, correlated covariance: A A^T + I with A of unround entries (symmetric by construction).
+  StateMatrix A;
+  for (int i = 0; i < kStateDim; ++i)
+    for (int j = 0; j < kStateDim; ++j) A(i, j) = std::sin(1.3 * i + 0.7 * j + 0.1) * (1.0 + 0.37 * j);
+  StateMatrix P0 = A * A.transpose() + StateMatrix::Identity();
+  P0 = (0.5 * (P0 + P0.transpose())).eval();
+  ASSERT_TRUE(f->initialize(initial_state(), P0, 1.0));
+  int covariance_pairs = 0;
+  int innovation_pairs = 0;
+  for (int step = 0; step < 20; ++step) {
+    const double t = 1.0 + 0.73 * (step + 1);
+    ASSERT_TRUE(f->predict(t)) << step;
+    covariance_pairs += asymmetric_pairs(f->covariance());
+    const RadarMeasurement z = full_measurement(t);
+    Innovation inn;
+    ASSERT_EQ(f->innovation(z, inn), UpdateStatus::kApplied) << step;
+    innovation_pairs += asymmetric_pairs(inn.S.topLeftCorner(inn.dim, inn.dim));
+    ASSERT_EQ(f->update(z), UpdateStatus::kApplied) << step;
+    covariance_pairs += asymmetric_pairs(f->covariance());
+  }
+  EXPECT_EQ(covariance_pairs, 0);
+  EXPECT_EQ(innovation_pairs, 0);
+}
+
 INSTANTIATE_TEST_SUITE_P(Both, FilterTest, ::testing::Values(FilterKind::kEkf, FilterKind::kUkf),
                          [](const auto& info) { return info.param == FilterKind::kEkf ? "Ekf" : "Ukf"; });
 

@@ -11,6 +11,15 @@
 namespace drn::tracking {
 
 namespace {
+
+// M = (M + M^T) / 2 through a temporary. Written as one assignment, Eigen evaluates the expression lazily
+// into M while reading M^T, so the later elements average with already averaged ones and the result is
+// not symmetric (aliasing).
+template <typename Matrix>
+void symmetrize(Matrix& m) {
+  const Matrix sym = 0.5 * (m + m.transpose());
+  m = sym;
+}
 constexpr double kTimeTolerance_s = 1e-6;
 
 // Relative asymmetry allowed before the explicit symmetrisation hides a real defect (a bug upstream
@@ -80,7 +89,7 @@ bool StateFilter::predict(double to_time_s) {
   if (dt == 0.0) return true;
   const StateMatrix F = motion_->transition(dt);
   StateMatrix P = F * P_ * F.transpose() + motion_->process_noise(dt);
-  P = 0.5 * (P + P.transpose());
+  symmetrize(P);
   const StateVector x = F * x_;
   ++health_.predictions;
   if (!x.allFinite() || !is_symmetric_positive_definite(P)) {
@@ -136,7 +145,7 @@ UpdateStatus StateFilter::update(const RadarMeasurement& z, Innovation* used) {
   StateMatrix P_new;
   UpdateStatus s = compute_update(z, inn, &x_new, &P_new);
   if (s == UpdateStatus::kApplied) {
-    P_new = 0.5 * (P_new + P_new.transpose());
+    symmetrize(P_new);
     if (!x_new.allFinite() || !is_symmetric_positive_definite(P_new)) s = UpdateStatus::kNotPositiveDefinite;
   }
   if (s != UpdateStatus::kApplied) {
@@ -201,7 +210,7 @@ UpdateStatus ekf_stage(const StateVector& x, const StateMatrix& P, const RadarMe
   out.nu = measurement_residual(measured_values(z), h, mask);
   const GainMatrix PHt = P * H.transpose();
   out.S = H * PHt + R;
-  out.S = 0.5 * (out.S + out.S.transpose());
+  symmetrize(out.S);
   if (!innovation_spd(out.S)) return UpdateStatus::kNotPositiveDefinite;
   Eigen::LLT<MeasurementMatrix> llt(out.S);
   out.mahalanobis2 = out.nu.dot(llt.solve(out.nu));
@@ -230,7 +239,7 @@ UpdateStatus ExtendedKalmanFilter::compute_update(const RadarMeasurement& z, Inn
   StateMatrix P1;
   const UpdateStatus s1 = ekf_stage(x, P, z, geometry, options_.second_order, stage, &x1, &P1);
   if (s1 != UpdateStatus::kApplied) return s1;
-  P1 = 0.5 * (P1 + P1.transpose());
+  symmetrize(P1);
   return ekf_stage(x1, P1, z, kRadialVelocityBit, options_.second_order, stage, x_new, P_new);
 }
 
@@ -292,7 +301,7 @@ UpdateStatus UnscentedKalmanFilter::compute_update(const RadarMeasurement& z, In
     out.S.noalias() += w * dz * dz.transpose();
     Pxz.noalias() += w * (X.col(k) - x) * dz.transpose();
   }
-  out.S = 0.5 * (out.S + out.S.transpose());
+  symmetrize(out.S);
   if (!innovation_spd(out.S)) return UpdateStatus::kNotPositiveDefinite;
   out.nu = measurement_residual(measured_values(z), z_mean, z.components);
   Eigen::LLT<MeasurementMatrix> llt(out.S);
