@@ -239,6 +239,8 @@ Scenario scenario_from_json(const json& j, const std::string& source) {
     r.number("reference_rcs_m2", s.noise.reference_rcs_m2);
     r.number("bearing_sigma_deg", s.noise.bearing_sigma_deg);
     r.number("radial_velocity_sigma_mps", s.noise.radial_velocity_sigma_mps);
+    r.number("radial_velocity_reference_range_m", s.noise.radial_velocity_reference_range_m);
+    r.number("radial_velocity_reference_rcs_m2", s.noise.radial_velocity_reference_rcs_m2);
     r.boolean("bearing_includes_elevation", s.noise.bearing_includes_elevation);
     r.number("max_range_m", s.noise.max_range_m);
     r.finish();
@@ -317,6 +319,7 @@ Scenario scenario_from_json(const json& j, const std::string& source) {
     r.integer("sphere_directions", s.planner.sphere_directions);
     r.integer("ring_directions", s.planner.ring_directions);
     r.integer("refine_max_evaluations", s.planner.refine_max_evaluations);
+    r.string("information", s.planner.information);
     r.finish();
   }
   root.finish();
@@ -369,6 +372,10 @@ void validate(const Scenario& s, const std::string& src) {
   require(s.noise.radial_velocity_sigma_mps > 0.0, src, "noise.radial_velocity_sigma_mps",
           s.noise.radial_velocity_sigma_mps, "> 0");
   require(s.noise.max_range_m > 0.0, src, "noise.max_range_m", s.noise.max_range_m, "> 0");
+  require(s.noise.radial_velocity_reference_range_m >= 0.0, src, "noise.radial_velocity_reference_range_m",
+          s.noise.radial_velocity_reference_range_m, ">= 0 (0: a constant Doppler error)");
+  require(s.noise.radial_velocity_reference_rcs_m2 > 0.0, src, "noise.radial_velocity_reference_rcs_m2",
+          s.noise.radial_velocity_reference_rcs_m2, "> 0");
   require(s.signal.fov_azimuth_deg > 0.0 && s.signal.fov_azimuth_deg <= 90.0, src, "signal.fov_azimuth_deg",
           s.signal.fov_azimuth_deg, "in (0, 90]");
   require(s.signal.fov_elevation_deg > 0.0 && s.signal.fov_elevation_deg <= 90.0, src, "signal.fov_elevation_deg",
@@ -416,6 +423,9 @@ void validate(const Scenario& s, const std::string& src) {
   require(s.tracker.init_speed_sigma_mps > 0.0, src, "tracker.init_speed_sigma_mps", s.tracker.init_speed_sigma_mps, "> 0");
   if (s.planner.criterion != "D" && s.planner.criterion != "A" && s.planner.criterion != "E")
     throw InputError(src + ": key 'planner.criterion' has value \"" + s.planner.criterion + "\", expected \"D\", \"A\" or \"E\"");
+  if (s.planner.information != "state" && s.planner.information != "position")
+    throw InputError(src + ": key 'planner.information' has value \"" + s.planner.information +
+                     "\", expected \"state\" or \"position\"");
   require(s.planner.sphere_directions >= 0, src, "planner.sphere_directions", s.planner.sphere_directions, ">= 0");
   require(s.planner.ring_directions >= 0, src, "planner.ring_directions", s.planner.ring_directions, ">= 0");
   require(s.planner.refine_max_evaluations >= 0, src, "planner.refine_max_evaluations",
@@ -445,6 +455,8 @@ json to_json(const Scenario& s) {
                 {"reference_rcs_m2", s.noise.reference_rcs_m2},
                 {"bearing_sigma_deg", s.noise.bearing_sigma_deg},
                 {"radial_velocity_sigma_mps", s.noise.radial_velocity_sigma_mps},
+                {"radial_velocity_reference_range_m", s.noise.radial_velocity_reference_range_m},
+                {"radial_velocity_reference_rcs_m2", s.noise.radial_velocity_reference_rcs_m2},
                 {"bearing_includes_elevation", s.noise.bearing_includes_elevation},
                 {"max_range_m", s.noise.max_range_m}};
   j["uavs"] = {{"count", s.uavs.count},
@@ -484,7 +496,8 @@ json to_json(const Scenario& s) {
   j["planner"] = {{"criterion", s.planner.criterion},
                   {"sphere_directions", s.planner.sphere_directions},
                   {"ring_directions", s.planner.ring_directions},
-                  {"refine_max_evaluations", s.planner.refine_max_evaluations}};
+                  {"refine_max_evaluations", s.planner.refine_max_evaluations},
+                  {"information", s.planner.information}};
   j["signal"] = {{"radar", s.signal.radar},
                  {"fov_azimuth_deg", s.signal.fov_azimuth_deg},
                  {"fov_elevation_deg", s.signal.fov_elevation_deg},

@@ -23,7 +23,9 @@ class RangeLimitedNoise final : public planning::MeasurementNoiseModel {
   explicit RangeLimitedNoise(const NoiseSettings& n)
       : article_(planning::ArticleNoiseParameters{n.range_sigma_ref_m, n.reference_range_m, n.reference_rcs_m2,
                                                   n.bearing_sigma_deg * std::numbers::pi / 180.0,
-                                                  n.radial_velocity_sigma_mps, 1e-6}),
+                                                  n.radial_velocity_sigma_mps, 1e-6,
+                                                  n.radial_velocity_reference_range_m,
+                                                  n.radial_velocity_reference_rcs_m2}),
         max_range_m_(n.max_range_m) {}
   bool variances(double range_m, double rcs_m2, planning::ComponentVariances& v) const override {
     if (!(range_m <= max_range_m_)) return false;

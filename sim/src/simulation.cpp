@@ -66,7 +66,14 @@ std::vector<Eigen::Vector3d> uav_start_positions(const Scenario& s, const World&
   return out;
 }
 
-std::uint8_t planning_mask(std::uint8_t mask) {
+// Whether the UAVs plan on the whole state (planner.information "state" with Doppler sensing): the
+// 6x6 information, the radial velocity counted by what it tells about the velocity.
+bool plans_on_state(const Scenario& s, std::uint8_t mask) {
+  return s.planner.information == "state" && (mask & tracking::kRadialVelocityBit) != 0;
+}
+
+std::uint8_t planning_mask(const Scenario& s, std::uint8_t mask) {
+  if (plans_on_state(s, mask)) return mask;  // its position terms are dropped by kVelocityOnly
   const std::uint8_t geometric = mask & static_cast<std::uint8_t>(~tracking::kRadialVelocityBit);
   return geometric != 0 ? geometric : mask;
 }
@@ -94,7 +101,7 @@ tracking::TrackerConfig tracker_config(const Scenario& s) {
   return c;
 }
 
-planning::PlannerConfig planner_config(const Scenario& s) {
+planning::PlannerConfig planner_config(const Scenario& s, std::uint8_t sensing_mask) {
   planning::PlannerConfig c;
   c.slot_s = s.time.slot_s;
   c.max_speed_mps = s.uavs.max_speed_mps;
@@ -110,7 +117,21 @@ planning::PlannerConfig planner_config(const Scenario& s) {
   c.criterion = s.planner.criterion == "A" ? planning::Criterion::kA
                 : s.planner.criterion == "E" ? planning::Criterion::kE
                                              : planning::Criterion::kD;
-  c.block = planning::InformationBlock::kPosition;
+  // The criterion's block (Scenario::PlannerSettings::information). With Doppler the velocity error is
+  // almost all horizontal, and the position marginal alone, blind to velocity, keeps the UAVs looking
+  // down steeply (bearing: |sin elevation| ~0.9), where a radial velocity sees mostly the vertical
+  // component the level target does not have. The 6x6 D criterion is log det M_p + log det J_vv: the
+  // position marginal's plus the velocity information, so it trades them in the units of information
+  // itself, no weight chosen. Only the Doppler's velocity Jacobian u^T is counted: its position part
+  // rests on the velocity estimate (and with a 0.1 m/s sigma dominated the criterion, leading the UAVs
+  // out of line of sight). This needs a Doppler error that grows with the range (noise.
+  // radial_velocity_reference_range_m > 0): with a constant one the velocity information is the same at
+  // any distance and the UAVs flew 110-150 m out to the altitude floor for a horizontal look, losing
+  // line of sight (measured, README).
+  c.block = plans_on_state(s, sensing_mask) ? planning::InformationBlock::kPositionVelocity
+                                            : planning::InformationBlock::kPosition;
+  c.radial_velocity = plans_on_state(s, sensing_mask) ? planning::RadialVelocityInformation::kVelocityOnly
+                                                      : planning::RadialVelocityInformation::kFull;
   c.sphere_directions = s.planner.sphere_directions;
   c.ring_directions = s.planner.ring_directions;
   c.refine_max_evaluations = s.planner.refine_max_evaluations;
@@ -206,7 +227,8 @@ RunResult simulate_run(const Scenario& s, const World& world, const NetworkUnder
   network::InProcessNetwork net(ncfg);
 
   const std::unique_ptr<SensorModel> sensor = make_sensor_model(s, world, noise_seed);
-  const planning::WaypointPlanner planner(planner_config(s), sensor->planning_noise(), &world);
+  const planning::WaypointPlanner planner(planner_config(s, sensing_mask(config.sensing, s.noise.bearing_includes_elevation)),
+                                          sensor->planning_noise(), &world);
   const double rcs = s.target.rcs_m2;
   std::vector<RadarMeasurement> own;
 
@@ -333,11 +355,12 @@ RunResult simulate_run(const Scenario& s, const World& world, const NetworkUnder
       if (!n.alive(t)) continue;  // a failed UAV stays where it failed (landed)
       planning::PlanningProblem problem;
       problem.self.state = {n.position_m, n.velocity_mps};
-      // The planner weighs the geometric components only: the radial velocity's information about
-      // the position (its Jacobian (v - v_s - rr u)/r) rests on the velocity estimate, which a fresh
-      // or manoeuvring track does not have, and with a 0.1 m/s sigma it dominated the position
-      // criterion and led the UAVs out of line of sight (measured: NLOS fraction 0.13 vs 0.035).
-      problem.self.components = planning_mask(n.mask);
+      // The planner never weighs the radial velocity's information about the position (its Jacobian
+      // (v - v_s - rr u)/r rests on the velocity estimate, which a fresh or manoeuvring track does not
+      // have, and with a 0.1 m/s sigma it dominated the position criterion and led the UAVs out of line
+      // of sight: NLOS fraction 0.13 vs 0.035): planning_mask and planner_config drop it, keeping only
+      // the Doppler's velocity information when planning on the whole state.
+      problem.self.components = planning_mask(s, n.mask);
       others.clear();
       for (int j = 0; j < n_nodes; ++j) {
         const double age = t - n.known_time_s[static_cast<std::size_t>(j)];
@@ -345,7 +368,7 @@ RunResult simulate_run(const Scenario& s, const World& world, const NetworkUnder
         if (j == n.id || !(age <= 3.0 * dt)) continue;
         const tracking::SensorState& pose = n.known_pose[static_cast<std::size_t>(j)];
         planning::RadarGeometry g;
-        g.components = planning_mask(nodes[static_cast<std::size_t>(j)].mask);
+        g.components = planning_mask(s, nodes[static_cast<std::size_t>(j)].mask);
         planning::PlannedRadar r;
         if (age <= s.network.slots_per_hop * dt + 1e-9) {
           // Fresh (one hop old, the newest a report can be): j's position now is exactly the reported

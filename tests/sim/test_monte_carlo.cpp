@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "drn/sim/monte_carlo.hpp"
+#include "drn/sim/simulation.hpp"
+#include "drn/sim/world.hpp"
 
 namespace drn::sim {
 namespace {
@@ -96,6 +98,38 @@ TEST(MonteCarlo, SmallTable1DynamicBeatsFixed) {
   expect_paired_better(r.runs[1], r.runs[0], "ranging: dynamic vs fixed");
   expect_paired_better(r.runs[3], r.runs[2], "bearing: dynamic vs fixed");
   expect_paired_better(r.runs[4], r.runs[1], "dynamic: ranging + Doppler vs ranging");
+}
+
+// Mean |sin elevation| of the UAVs' lines of sight to the target (node-slots in line of sight after the
+// warm-up) in one dynamic bearing + Doppler run.
+double mean_look_down(const Scenario& s, std::uint64_t seed) {
+  const World world(s.buildings, s.uavs.building_clearance_m);
+  const RunResult r = simulate_run(s, world, {NetworkKind::kDynamic, Sensing::kBearingDoppler}, seed, true);
+  double sum = 0.0;
+  int n = 0;
+  for (const SlotTrace& t : r.trace) {
+    if (t.truth.time_s < s.time.warmup_s) continue;
+    for (std::size_t i = 0; i < t.alive.size(); ++i) {
+      if (!t.alive[i] || !t.line_of_sight[i]) continue;
+      sum += std::abs((t.truth.position_m - t.node_position_m[i]).normalized().z());
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : std::nan("");
+}
+
+// planner.information "state": with Doppler the UAVs plan on position and velocity, and lower their
+// line of sight to see the horizontal velocity. Measured over 20 runs (seeds 1, 1001; 200 slots): the
+// position marginal keeps 0.87-0.90 in every run (bearing alone wants the view from above), "state"
+// 0.53-0.59; 0.73 sits between. 80 slots here (0.54 / 0.87 on this run): the geometry settles within
+// the first 20 s.
+TEST(Planner, WholeStateCriterionLowersTheLookDownWithDoppler) {
+  Scenario s = short_scenario(80);
+  const double state = mean_look_down(s, mix_seed(1, 0));
+  s.planner.information = "position";
+  const double position = mean_look_down(s, mix_seed(1, 0));
+  EXPECT_LT(state, 0.73) << "position: " << position;
+  EXPECT_GT(position, 0.73) << "state: " << state;
 }
 
 TEST(Faults, LostTimeOfARadarThatNeverSeesTheTarget) {

@@ -79,6 +79,29 @@ TEST(Scenario, BadInputNamesKeyAndValue) {
   EXPECT_NE(no_room.find("target.start_m"), std::string::npos) << no_room;
   EXPECT_NE(no_room.find("turning circle"), std::string::npos) << no_room;
 
+  // The Doppler error law and the planner's information block.
+  j = to_json(Scenario{});
+  j["noise"]["radial_velocity_reference_range_m"] = -5.0;
+  EXPECT_NE(error_of(j).find("noise.radial_velocity_reference_range_m"), std::string::npos) << error_of(j);
+  EXPECT_NE(error_of(j).find(">= 0"), std::string::npos) << error_of(j);
+  j = to_json(Scenario{});
+  j["noise"]["radial_velocity_reference_rcs_m2"] = 0.0;
+  EXPECT_NE(error_of(j).find("noise.radial_velocity_reference_rcs_m2"), std::string::npos) << error_of(j);
+  j = to_json(Scenario{});
+  j["planner"]["information"] = "velocity";
+  const std::string info = error_of(j);
+  EXPECT_NE(info.find("planner.information"), std::string::npos) << info;
+  EXPECT_NE(info.find("velocity"), std::string::npos) << info;
+  // ... and their valid values are read (an unknown key would be refused, naming it, as above).
+  j = to_json(Scenario{});
+  j["noise"]["radial_velocity_reference_range_m"] = 0.0;
+  j["noise"]["radial_velocity_reference_rcs_m2"] = 2.5;
+  j["planner"]["information"] = "position";
+  const Scenario read = scenario_from_json(j, "test");
+  EXPECT_EQ(read.noise.radial_velocity_reference_range_m, 0.0);
+  EXPECT_EQ(read.noise.radial_velocity_reference_rcs_m2, 2.5);
+  EXPECT_EQ(read.planner.information, "position");
+
   EXPECT_THROW(load_scenario("does/not/exist.json"), InputError);
 }
 

@@ -102,6 +102,12 @@ struct NoiseSettings {
   double reference_rcs_m2 = 1.0;
   double bearing_sigma_deg = 10.0;    ///< article; the same for azimuth and elevation
   double radial_velocity_sigma_mps = 0.1;  ///< chosen: about the velocity-bin width of the AWR1843 drone config / sqrt(12) plus margin
+  /// Doppler error law (chosen; planning::ArticleNoiseParameters): > 0: radial_velocity_sigma_mps holds
+  /// at this range for radial_velocity_reference_rcs_m2 and the error grows as d^2 / sqrt(RCS), like the
+  /// range error (a frequency estimate's CRLB ~ 1/sqrt(SNR), SNR ~ RCS / d^4; the signal chain's law);
+  /// 0: constant at any range. 50 m = the UAVs' safety distance, 0.1 m^2 = the target's RCS.
+  double radial_velocity_reference_range_m = 50.0;
+  double radial_velocity_reference_rcs_m2 = 0.1;
   bool bearing_includes_elevation = true;  ///< chosen: a MIMO radar with a 2-D virtual array measures both
   double max_range_m = 300.0;         ///< chosen: no detection beyond (the drone config's unambiguous range is 150 m x2)
 };
@@ -198,6 +204,12 @@ struct PlannerSettings {
   int sphere_directions = 24;      ///< candidates (see drn::planning::PlannerConfig); fewer than the
   int ring_directions = 12;        ///< planner's defaults to fit the Monte Carlo time budget
   int refine_max_evaluations = 40;
+  /// What the UAVs' criterion looks at. "state": with Doppler sensing, the whole 6x6 information of
+  /// position and velocity, the Doppler counted by its information about the velocity
+  /// (planning::RadialVelocityInformation::kVelocityOnly); without Doppler the position marginal (the
+  /// 6x6 log det is then the position marginal's plus a constant: the same choice). "position": the
+  /// position marginal of the geometric components in every row (the criterion before this key).
+  std::string information = "state";
 };
 
 /// Signal-fidelity mode (mode "signal", sim/include/drn/sim/signal_sensor.hpp): the radar every platform
