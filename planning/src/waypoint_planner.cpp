@@ -43,14 +43,6 @@ void push_out_horizontally(Eigen::Vector3d& p, const Eigen::Vector3d& c, double 
   p.head<2>() = c.head<2>() + h;
 }
 
-// Distance from point c to the closed segment a -> b.
-double distance_to_segment(const Eigen::Vector3d& c, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  const Eigen::Vector3d ab = b - a;
-  const double L2 = ab.squaredNorm();
-  const double t = L2 > 0.0 ? std::clamp((c - a).dot(ab) / L2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - c).norm();
-}
-
 // Closest points of the closed segments p1 -> q1 and p2 -> q2 (clamped line parameters, handling
 // degenerate segments; Ericson, Real-Time Collision Detection, 5.1.9). Returns their distance.
 double closest_points(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,

@@ -170,7 +170,9 @@ Tally run_city(const CityRun& run) {
     pred.rcs_m2 = 0.1;
     const Eigen::Vector3d tp = pred.state.head<3>();
     const double V = std::max(cfg.target_max_speed_mps, pred.state.tail<3>().norm());
-    if (have_last) EXPECT_LE((tp - last_prediction).norm(), V * dt) << "the premise of the target reserve";
+    if (have_last) {
+      EXPECT_LE((tp - last_prediction).norm(), V * dt) << "the premise of the target reserve";
+    }
     last_prediction = tp;
     have_last = true;
 

@@ -298,7 +298,9 @@ TEST(PlannerFallback, TwoUavsInsideTheSeparationMoveApartUntilFeasible) {
       EXPECT_NE(out[1].status, PlanStatus::kInfeasible) << k;
       EXPECT_GE(next, 5.0) << k;
     }
-    if (k <= 1) EXPECT_GE(next, distance) << k << ": moving apart while out of the separation";
+    if (k <= 1) {
+      EXPECT_GE(next, distance) << k << ": moving apart while out of the separation";
+    }
     distance = next;
     for (int i = 0; i < 2; ++i) {
       uavs[i].geometry.state.position_m = out[i].position_m;

@@ -131,7 +131,9 @@ TEST(TargetRandomWalk, StaysInTheStreetsWithinTheTurnRateLimit) {
       ASSERT_LE(t.position_m.y(), sc.target.bounds_max_m[1]);
       ASSERT_NEAR(t.velocity_mps.norm(), sc.target.speed_mps, 1e-12) << "seed " << seed << " slot " << k;
       if (k > 0) largest = std::max(largest, std::abs(heading_change(walk, k)));
-      if (k > 0) ASSERT_LE(std::abs(heading_change(walk, k)), max_turn + 1e-9) << "seed " << seed << " slot " << k;
+      if (k > 0) {
+        ASSERT_LE(std::abs(heading_change(walk, k)), max_turn + 1e-9) << "seed " << seed << " slot " << k;
+      }
     }
   }
   // The limit is reached (the avoidance does use it), so the check above is not vacuous.
