@@ -306,6 +306,8 @@ Scenario scenario_from_json(const json& j, const std::string& source) {
     r.number("imm_manoeuvre_noise_m2_per_s3", s.tracker.imm_manoeuvre_noise_m2_per_s3);
     r.number("imm_straight_sojourn_s", s.tracker.imm_straight_sojourn_s);
     r.number("imm_manoeuvre_sojourn_s", s.tracker.imm_manoeuvre_sojourn_s);
+    r.number("turn_rate_deg_per_s", s.tracker.turn_rate_deg_per_s);
+    r.number("imm_turn_noise_m2_per_s3", s.tracker.imm_turn_noise_m2_per_s3);
     r.boolean("cued_start", s.tracker.cued_start);
     r.number("cue_position_sigma_m", s.tracker.cue_position_sigma_m);
     r.number("init_speed_sigma_mps", s.tracker.init_speed_sigma_mps);
@@ -409,8 +411,13 @@ void validate(const Scenario& s, const std::string& src) {
   if (!std::isnan(s.tracker.vertical_motion_noise_m2_per_s3))
     require(s.tracker.vertical_motion_noise_m2_per_s3 >= 0.0, src, "tracker.vertical_motion_noise_m2_per_s3",
             s.tracker.vertical_motion_noise_m2_per_s3, ">= 0 (or absent: the same as motion_noise_m2_per_s3)");
-  if (s.tracker.model != "ncv" && s.tracker.model != "imm")
-    throw InputError(src + ": key 'tracker.model' has value \"" + s.tracker.model + "\", expected \"ncv\" or \"imm\"");
+  if (s.tracker.model != "ncv" && s.tracker.model != "imm" && s.tracker.model != "imm_ct")
+    throw InputError(src + ": key 'tracker.model' has value \"" + s.tracker.model +
+                     "\", expected \"ncv\", \"imm\" or \"imm_ct\"");
+  require(s.tracker.turn_rate_deg_per_s > 0.0 && s.tracker.turn_rate_deg_per_s <= 180.0, src,
+          "tracker.turn_rate_deg_per_s", s.tracker.turn_rate_deg_per_s, "in (0, 180]");
+  require(s.tracker.imm_turn_noise_m2_per_s3 >= 0.0 && std::isfinite(s.tracker.imm_turn_noise_m2_per_s3), src,
+          "tracker.imm_turn_noise_m2_per_s3", s.tracker.imm_turn_noise_m2_per_s3, "finite and >= 0");
   require(s.tracker.imm_manoeuvre_noise_m2_per_s3 > 0.0, src, "tracker.imm_manoeuvre_noise_m2_per_s3",
           s.tracker.imm_manoeuvre_noise_m2_per_s3, "> 0");
   require(s.tracker.imm_straight_sojourn_s > 0.0, src, "tracker.imm_straight_sojourn_s", s.tracker.imm_straight_sojourn_s, "> 0");
@@ -490,7 +497,9 @@ json to_json(const Scenario& s) {
                   {"model", s.tracker.model},
                   {"imm_manoeuvre_noise_m2_per_s3", s.tracker.imm_manoeuvre_noise_m2_per_s3},
                   {"imm_straight_sojourn_s", s.tracker.imm_straight_sojourn_s},
-                  {"imm_manoeuvre_sojourn_s", s.tracker.imm_manoeuvre_sojourn_s}};
+                  {"imm_manoeuvre_sojourn_s", s.tracker.imm_manoeuvre_sojourn_s},
+                  {"turn_rate_deg_per_s", s.tracker.turn_rate_deg_per_s},
+                  {"imm_turn_noise_m2_per_s3", s.tracker.imm_turn_noise_m2_per_s3}};
   if (!std::isnan(s.tracker.vertical_motion_noise_m2_per_s3))  // absent: the same as motion_noise_m2_per_s3
     j["tracker"]["vertical_motion_noise_m2_per_s3"] = s.tracker.vertical_motion_noise_m2_per_s3;
   j["planner"] = {{"criterion", s.planner.criterion},

@@ -84,7 +84,11 @@ tracking::TrackerConfig tracker_config(const Scenario& s) {
   c.motion = tracking::MotionModelKind::kNearlyConstantVelocity;
   c.motion_noise = s.tracker.motion_noise_m2_per_s3;
   c.vertical_motion_noise = s.tracker.vertical_motion_noise_m2_per_s3;  // NaN: isotropic
-  c.imm = s.tracker.model == "imm";
+  c.imm = s.tracker.model == "imm" || s.tracker.model == "imm_ct";
+  if (s.tracker.model == "imm_ct") {
+    c.imm_turn_rate_rad_per_s = s.tracker.turn_rate_deg_per_s * std::numbers::pi / 180.0;
+    c.imm_turn_motion_noise = s.tracker.imm_turn_noise_m2_per_s3;
+  }
   c.imm_manoeuvre_motion_noise = s.tracker.imm_manoeuvre_noise_m2_per_s3;
   c.imm_straight_sojourn_s = s.tracker.imm_straight_sojourn_s;
   c.imm_manoeuvre_sojourn_s = s.tracker.imm_manoeuvre_sojourn_s;

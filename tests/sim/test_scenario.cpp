@@ -102,6 +102,26 @@ TEST(Scenario, BadInputNamesKeyAndValue) {
   EXPECT_EQ(read.noise.radial_velocity_reference_rcs_m2, 2.5);
   EXPECT_EQ(read.planner.information, "position");
 
+  // The fixed-turn-rate IMM: "imm_ct" and its turn rate are read; bad values name the key.
+  j = to_json(Scenario{});
+  j["tracker"]["model"] = "imm_ct";
+  j["tracker"]["turn_rate_deg_per_s"] = 6.0;
+  j["tracker"]["imm_turn_noise_m2_per_s3"] = 0.02;
+  const Scenario ct = scenario_from_json(j, "test");
+  EXPECT_EQ(ct.tracker.model, "imm_ct");
+  EXPECT_EQ(ct.tracker.turn_rate_deg_per_s, 6.0);
+  EXPECT_EQ(ct.tracker.imm_turn_noise_m2_per_s3, 0.02);
+  for (const double bad : {0.0, -8.0, 200.0}) {
+    j["tracker"]["turn_rate_deg_per_s"] = bad;
+    EXPECT_NE(error_of(j).find("tracker.turn_rate_deg_per_s"), std::string::npos) << error_of(j);
+  }
+  j["tracker"]["turn_rate_deg_per_s"] = 8.0;
+  j["tracker"]["imm_turn_noise_m2_per_s3"] = -1.0;
+  EXPECT_NE(error_of(j).find("tracker.imm_turn_noise_m2_per_s3"), std::string::npos) << error_of(j);
+  j = to_json(Scenario{});
+  j["tracker"]["model"] = "ct";
+  EXPECT_NE(error_of(j).find("imm_ct"), std::string::npos) << error_of(j);
+
   EXPECT_THROW(load_scenario("does/not/exist.json"), InputError);
 }
 

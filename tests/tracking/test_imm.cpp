@@ -5,6 +5,8 @@
 // and NEES consistency on a target that switches modes as the IMM assumes.
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <utility>
 #include <numbers>
 #include <vector>
 
@@ -321,6 +323,121 @@ TEST(Imm, BadArgumentsAreRefused) {
   c.imm = true;
   c.imm_manoeuvre_sojourn_s = 0.0;
   EXPECT_NE(c.check().find("imm_manoeuvre_sojourn_s"), std::string::npos);
+}
+
+
+// The fixed-turn-rate IMM's chain: straight tau 8 s, two turns tau 4 s each, a mode left towards the
+// other two equally. Reference: the Kolmogorov forward equation dPi/dt = Pi Lambda integrated by RK4
+// from Pi(0) = I (1000 steps, error ~ (|Lambda| h)^4 ~ 1e-15).
+TEST(ImmTransition, StraightAndTwoTurnModesMatchTheKolmogorovEquation) {
+  ModeVector tau(3);
+  tau << 8.0, 4.0, 4.0;
+  Eigen::Matrix3d L;
+  L << -1.0 / 8, 1.0 / 16, 1.0 / 16, 1.0 / 8, -1.0 / 4, 1.0 / 8, 1.0 / 8, 1.0 / 8, -1.0 / 4;
+  for (double dt : {0.0, 1.0, 4.0, 30.0}) {
+    Eigen::Matrix3d P = Eigen::Matrix3d::Identity();
+    const int n = 1000;
+    const double h = dt / n;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Matrix3d k1 = P * L, k2 = (P + 0.5 * h * k1) * L, k3 = (P + 0.5 * h * k2) * L, k4 = (P + h * k3) * L;
+      P += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    const ModeMatrix Pi = mode_transition_matrix(tau, dt);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(Pi.row(i).sum(), 1.0, 1e-14) << dt;
+      for (int j = 0; j < 3; ++j) EXPECT_NEAR(Pi(i, j), P(i, j), 1e-13) << i << j << " dt " << dt;
+    }
+    // The turns are symmetric: straight -> left = straight -> right.
+    EXPECT_NEAR(Pi(0, 1), Pi(0, 2), 1e-15);
+  }
+  const ModeVector st = stationary_mode_probabilities(tau);
+  EXPECT_NEAR(st(0), 0.5, 1e-15);
+  EXPECT_NEAR(st(1), 0.25, 1e-15);
+}
+
+// A target that flies the simulated target's dead-end U-turns: straight 15 s, a 180 deg turn left at
+// 8 deg/s (22.5 s), straight 15 s, 180 deg right, straight 15 s, seen by three radars (range, bearing)
+// every second. The NCV IMM (the scenario's parameters: q 0.002 / 0.1, tau 8 / 4 s) lags through
+// each long turn; the fixed-turn-rate IMM (turns at +-8 deg/s, q 0.01) follows it. Property: over 12
+// seeds the horizontal-velocity RMSE (t >= 10 s) of the CT IMM is below 0.85 of the NCV IMM's
+// (measured 0.382 / 0.502 = 0.76, printed; without the turn modes the ratio is 1, so the test fails).
+double uturn_velocity_rmse(bool turn_modes, std::uint64_t seed) {
+  TrackerConfig cfg;
+  cfg.imm = true;
+  cfg.motion_noise = 0.002;
+  cfg.vertical_motion_noise = 0.001;
+  cfg.imm_manoeuvre_motion_noise = 0.1;
+  cfg.imm_straight_sojourn_s = 8.0;
+  cfg.imm_manoeuvre_sojourn_s = 4.0;
+  if (turn_modes) {
+    cfg.imm_turn_rate_rad_per_s = 8.0 * std::numbers::pi / 180.0;
+    cfg.imm_turn_motion_noise = 0.01;
+  }
+  Tracker tr(cfg);
+  const double speed = 1.5, rate = 8.0 * std::numbers::pi / 180.0, t_u = std::numbers::pi / rate;
+  // Phases: (duration, signed turn rate).
+  const std::pair<double, double> phases[] = {{15, 0}, {t_u, rate}, {15, 0}, {t_u, -rate}, {15, 0}};
+  test::Gaussian g(seed);
+  const test::Sigmas sig{2.0, 0.03, 0.1};
+  const std::vector<SensorState> radars = {test::fixed_sensor(70, 0, 55), test::fixed_sensor(-35, 60, 40),
+                                           test::fixed_sensor(-35, -60, 65)};
+  const CoordinatedTurnModel left(rate, 0.0, 0.0), right(-rate, 0.0, 0.0);
+  const NearlyConstantVelocityModel straight(0.0);
+  StateVector x;
+  x << -20.0, -10.0, 20.0, speed, 0.0, 0.0;
+  StateMatrix P0 = StateMatrix::Zero();
+  P0.diagonal() << 4, 4, 4, 0.25, 0.25, 0.01;
+  tr.start_from_cue(x, P0, 0.0);
+  double t = 0.0, se = 0.0;
+  int n = 0;
+  for (const auto& [duration, w] : phases) {
+    const MotionModel& m = w > 0 ? static_cast<const MotionModel&>(left) : w < 0 ? static_cast<const MotionModel&>(right) : straight;
+    const int steps = static_cast<int>(std::lround(duration));
+    const double dt = duration / steps;  // the truth is propagated exactly (noise-free model: F only)
+    for (int k = 0; k < steps; ++k) {
+      x = m.predict(x, dt);
+      t += dt;
+      for (std::size_t s = 0; s < radars.size(); ++s)
+        tr.add(test::measure(x, radars[s], static_cast<int>(s), t, kRangeBit | kBearingBits, sig, g));
+      tr.step(t);
+      if (t >= 10.0) {
+        se += (tr.estimate().x.segment<2>(3) - x.segment<2>(3)).squaredNorm();
+        ++n;
+      }
+    }
+  }
+  return std::sqrt(se / n);
+}
+
+TEST(Imm, TurnModesTrackConstantRateUTurnsWithLowerVelocityErrorThanTheNcvImm) {
+  double se_ncv = 0.0, se_ct = 0.0;
+  constexpr int kSeeds = 12;
+  for (int s = 0; s < kSeeds; ++s) {
+    const double a = uturn_velocity_rmse(false, 700 + s), b = uturn_velocity_rmse(true, 700 + s);
+    se_ncv += a * a;
+    se_ct += b * b;
+  }
+  const double ncv = std::sqrt(se_ncv / kSeeds), ct = std::sqrt(se_ct / kSeeds);
+  std::printf("[ IMM CT ] horizontal velocity RMSE on U-turns: NCV IMM %.3f m/s, CT IMM %.3f m/s (ratio %.2f)\n", ncv, ct,
+              ct / ncv);
+  EXPECT_LT(ct, 0.85 * ncv);
+}
+
+TEST(Imm, TurnModeConfigIsChecked) {
+  TrackerConfig c;
+  c.imm = true;
+  c.imm_turn_rate_rad_per_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(c.check().find("imm_turn_rate_rad_per_s"), std::string::npos);
+  c.imm_turn_rate_rad_per_s = -0.1;
+  EXPECT_NE(c.check().find("imm_turn_rate_rad_per_s"), std::string::npos);
+  c.imm_turn_rate_rad_per_s = 0.14;
+  c.imm_turn_motion_noise = -1.0;
+  EXPECT_NE(c.check().find("imm_turn_motion_noise"), std::string::npos);
+  c.imm_turn_motion_noise = 0.01;
+  EXPECT_EQ(c.check(), "");
+  const Tracker tr(c);
+  EXPECT_EQ(tr.filter().mode_count(), 3);
+  EXPECT_STREQ(tr.filter().model(1).motion_model().name(), "coordinated_turn");
 }
 
 }  // namespace

@@ -65,6 +65,66 @@ StateMatrix RandomWalkModel::process_noise(double dt) const {
 }
 std::unique_ptr<MotionModel> RandomWalkModel::clone() const { return std::make_unique<RandomWalkModel>(*this); }
 
+namespace {
+// The CT model's scalar functions of (w, dt), x = w dt, with series below |x| = 1e-2 (the truncation
+// error, ~x^6 relative, is below 1e-12): S/w, (1-C)/w, (1-C)/w^2, (dt - S/w)/w, (dt - S/w)/w^2.
+struct TurnTerms {
+  double s_w, c_w, c_w2, r_w, r_w2;
+};
+TurnTerms turn_terms(double w, double dt) {
+  const double x = w * dt;
+  if (std::abs(x) < 1e-2) {
+    const double x2 = x * x;
+    return {dt * (1.0 - x2 / 6.0 + x2 * x2 / 120.0), dt * x * (0.5 - x2 / 24.0 + x2 * x2 / 720.0),
+            dt * dt * (0.5 - x2 / 24.0 + x2 * x2 / 720.0), dt * dt * x * (1.0 / 6.0 - x2 / 120.0 + x2 * x2 / 5040.0),
+            dt * dt * dt * (1.0 / 6.0 - x2 / 120.0 + x2 * x2 / 5040.0)};
+  }
+  const double S = std::sin(x), C = std::cos(x);
+  const double r = dt - S / w;
+  return {S / w, (1.0 - C) / w, (1.0 - C) / (w * w), r / w, r / (w * w)};
+}
+}  // namespace
+
+CoordinatedTurnModel::CoordinatedTurnModel(double omega, double q, double q_z) : omega_(omega), q_(q), q_z_(q_z) {
+  if (!std::isfinite(omega))
+    throw std::invalid_argument("coordinated-turn turn rate (rad/s) must be finite, got " + std::to_string(omega));
+  require_noise(q, "coordinated-turn acceleration PSD (m^2/s^3)");
+  require_noise(q_z, "coordinated-turn vertical acceleration PSD (m^2/s^3)");
+}
+StateMatrix CoordinatedTurnModel::transition(double dt) const {
+  const TurnTerms t = turn_terms(omega_, dt);
+  const double S = std::sin(omega_ * dt), C = std::cos(omega_ * dt);
+  StateMatrix F = StateMatrix::Identity();
+  // positions (0 east, 1 north) from the velocities (3, 4); J v = (-v_n, v_e)
+  F(0, 3) = t.s_w;
+  F(0, 4) = -t.c_w;
+  F(1, 3) = t.c_w;
+  F(1, 4) = t.s_w;
+  F(2, 5) = dt;
+  F(3, 3) = C;
+  F(3, 4) = -S;
+  F(4, 3) = S;
+  F(4, 4) = C;
+  return F;
+}
+StateMatrix CoordinatedTurnModel::process_noise(double dt) const {
+  const TurnTerms t = turn_terms(omega_, dt);
+  StateMatrix Q = StateMatrix::Zero();
+  Q(0, 0) = Q(1, 1) = 2.0 * q_ * t.r_w2;
+  Q(3, 3) = Q(4, 4) = q_ * dt;
+  // Q_pv = q [c_w2 I - r_w J], J = [0 -1; 1 0]; rows p (0, 1), columns v (3, 4)
+  Q(0, 3) = Q(1, 4) = q_ * t.c_w2;
+  Q(0, 4) = q_ * t.r_w;
+  Q(1, 3) = -q_ * t.r_w;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 3; j < 5; ++j) Q(j, i) = Q(i, j);
+  Q(2, 2) = q_z_ * dt * dt * dt / 3.0;
+  Q(2, 5) = Q(5, 2) = q_z_ * dt * dt / 2.0;
+  Q(5, 5) = q_z_ * dt;
+  return Q;
+}
+std::unique_ptr<MotionModel> CoordinatedTurnModel::clone() const { return std::make_unique<CoordinatedTurnModel>(*this); }
+
 std::unique_ptr<MotionModel> make_motion_model(MotionModelKind kind, double noise, double vertical_noise) {
   if (kind == MotionModelKind::kRandomWalk) {
     if (!std::isnan(vertical_noise))

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -45,6 +46,13 @@ std::string TrackerConfig::check() const {
     bad("imm_straight_sojourn_s", imm_straight_sojourn_s, "finite and > 0");
   else if (imm && !(imm_manoeuvre_sojourn_s > 0.0 && std::isfinite(imm_manoeuvre_sojourn_s)))
     bad("imm_manoeuvre_sojourn_s", imm_manoeuvre_sojourn_s, "finite and > 0");
+  else if (imm && (!(imm_turn_rate_rad_per_s >= 0.0) || !std::isfinite(imm_turn_rate_rad_per_s) ||
+                    imm_turn_rate_rad_per_s > std::numbers::pi))
+    bad("imm_turn_rate_rad_per_s", imm_turn_rate_rad_per_s, "finite, in [0, pi] (0: no turn modes)");
+  else if (imm && imm_turn_rate_rad_per_s > 0.0 && (!(imm_turn_motion_noise >= 0.0) || !std::isfinite(imm_turn_motion_noise)))
+    bad("imm_turn_motion_noise", imm_turn_motion_noise, "finite and >= 0");
+  else if (imm && imm_turn_rate_rad_per_s > 0.0 && motion != MotionModelKind::kNearlyConstantVelocity)
+    bad("imm_turn_rate_rad_per_s", imm_turn_rate_rad_per_s, "0 unless the motion model is NCV");
   else if (!(gate_probability > 0.0 && gate_probability < 1.0)) bad("gate_probability", gate_probability, "in (0, 1)");
   else if (!(history_s >= 0.0) || !std::isfinite(history_s)) bad("history_s", history_s, "finite and >= 0");
   else if (max_checkpoints < 2) bad("max_checkpoints", max_checkpoints, ">= 2");
@@ -85,6 +93,14 @@ ImmFilter make_tracker_filter(const TrackerConfig& c) {
   std::vector<std::unique_ptr<StateFilter>> models;
   models.push_back(make_filter(c.filter, motion(c.motion_noise), c.ekf));
   if (!c.imm) return ImmFilter(std::move(models), ModeVector::Constant(1, 1.0), ModeVector::Constant(1, 1.0));
+  if (c.imm_turn_rate_rad_per_s > 0.0) {
+    const double q_z = std::isnan(c.vertical_motion_noise) ? c.imm_turn_motion_noise : c.vertical_motion_noise;
+    for (const double w : {c.imm_turn_rate_rad_per_s, -c.imm_turn_rate_rad_per_s})
+      models.push_back(make_filter(c.filter, std::make_unique<CoordinatedTurnModel>(w, c.imm_turn_motion_noise, q_z), c.ekf));
+    ModeVector sojourn(3);
+    sojourn << c.imm_straight_sojourn_s, c.imm_manoeuvre_sojourn_s, c.imm_manoeuvre_sojourn_s;
+    return ImmFilter(std::move(models), sojourn, stationary_mode_probabilities(sojourn));
+  }
   models.push_back(make_filter(c.filter, motion(c.imm_manoeuvre_motion_noise), c.ekf));
   ModeVector sojourn(2);
   sojourn << c.imm_straight_sojourn_s, c.imm_manoeuvre_sojourn_s;

@@ -18,7 +18,7 @@
 //   error 0.1 m/s, bearing = azimuth AND elevation (each 10 deg), maximum detection range 300 m, UAV
 //   speed <= 5 m/s, acceleration <= 2 m/s^2, altitude 35..60 m, separation 5 m, building clearance 3 m,
 //   fixed radars on a 45 m hexagon of 25 m masts, the terrestrial radar on a 6 m mast 60 m south of the
-//   district, fixed radars sharing over the same 100 m single-hop radio, tracker IMM (NCV modes, q 0.002 / 0.1 m^2/s^3, vertical 0.001),
+//   district, fixed radars sharing over the same 100 m single-hop radio, tracker IMM (NCV straight q 0.002 and coordinated turns at +-8 deg/s q 0.01 m^2/s^3, vertical 0.001),
 //   target altitude band 0..35 m, a confirmed track lost after 15 s without update.
 #include <array>
 #include <cstdint>
@@ -160,8 +160,12 @@ struct TrackerSettings {
   /// 3 deg in 33.5 % of the slots, turn episodes of 4.1 slots and straight ones of 8.1 on average),
   /// and one NCV model either lags in the turns (low q) or is noisy on the straights (high q).
   /// "ncv": one nearly-constant-velocity model with motion_noise_m2_per_s3 (the default until
-  /// session 5 was "ncv" with 0.02, isotropic).
-  std::string model = "imm";
+  /// session 5 was "ncv" with 0.02, isotropic). "imm": two NCV modes (straight, manoeuvre with
+  /// imm_manoeuvre_noise_m2_per_s3). "imm_ct" (the default since session 6): the fixed-turn-rate IMM
+  /// below, because the target flies its dead-end U-turns at its turn limit for ~22 s, through which
+  /// an NCV manoeuvre mode lags (Table 1, 20 runs, seeds 1 and 1001: the velocity RMSE of the rows
+  /// without Doppler fell by 10-21 %, every ordering kept).
+  std::string model = "imm_ct";
   /// Horizontal acceleration PSD of the NCV model, or of the IMM's straight-flight mode: the heading
   /// noise alone (target.heading_noise_rad_per_sqrt_s = 0.03 at 1.5 m/s) diffuses the velocity
   /// across the track at v^2 sigma^2 = 0.002 m^2/s^3.
@@ -174,6 +178,14 @@ struct TrackerSettings {
   /// stationary manoeuvre probability 4 / 12 = 0.33 is the measured turning share).
   double imm_straight_sojourn_s = 8.0;
   double imm_manoeuvre_sojourn_s = 4.0;
+  /// "imm_ct": the fixed-turn-rate IMM, modes {NCV straight (motion_noise_m2_per_s3), coordinated turn
+  /// at +turn_rate_deg_per_s, at -turn_rate_deg_per_s} (tracking/motion_models.hpp), the straight mode
+  /// with imm_straight_sojourn_s and each turn with imm_manoeuvre_sojourn_s, a mode left towards the
+  /// other two equally. turn_rate_deg_per_s: the target's stated turn limit (target.max_turn_rate_deg_per_s,
+  /// 8 deg/s), a common tracker design assumption (the simulated target flies its long U-turns at it).
+  /// imm_turn_noise_m2_per_s3: the turn modes' acceleration PSD, covering turns below the limit (chosen).
+  double turn_rate_deg_per_s = 8.0;
+  double imm_turn_noise_m2_per_s3 = 0.01;
   /// Vertical acceleration PSD (m^2/s^3) of every mode: the drones of interest hold their altitude
   /// (the simulated target flies level), so the vertical velocity is a slow random walk of about
   /// 0.1 m/s over 10 s (sqrt(q_z) = 0.03 m/s per sqrt(s)), not the horizontal turns' noise. It

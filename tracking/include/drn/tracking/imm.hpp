@@ -99,7 +99,10 @@ class ImmFilter {
   /// Sum of the models' counters.
   FilterHealth health() const;
 
-  /// F(dt), common to the models (all share the constant-velocity transition).
+  /// F(dt) of the first (straight-flight) model. With NCV modes it is common to all; with coordinated-
+  /// turn modes (TrackerConfig::imm_turn_rate_rad_per_s) the look-aheads and coasts outside the filter
+  /// thus extrapolate straight, the turns entering only through process_noise's mixture (a chosen
+  /// simplification: a coasted track has no fresh evidence of which way it turns).
   StateMatrix transition(double dt_s) const;
   /// Process noise of a prediction of the combined estimate over dt with mode probabilities mu kept
   /// (sum_j mu_j Q_j(dt)): for look-aheads and coasting outside the filter.

@@ -72,6 +72,41 @@ class RandomWalkModel final : public MotionModel {
   double sigma_;  ///< velocity random-walk density (m/s per sqrt(s))
 };
 
+/// Coordinated turn with a KNOWN turn rate omega (rad/s, > 0 counter-clockwise seen from above, < 0
+/// clockwise): the horizontal velocity rotates at omega, dv_h/dt = omega J v_h (J the +90 deg
+/// rotation), the vertical axis is NCV. The state stays [p; v], so F is linear (the standard CT
+/// transition, Bar-Shalom et al. sec. 11.7.1):
+///   p_h += (sin(w dt)/w) v_h + ((1 - cos(w dt))/w) J v_h,   v_h <- R(w dt) v_h.
+/// Why: the simulated target flies its U-turns at a constant rate (its turn limit) for ~20 s, which
+/// an NCV model can only follow by a large q (lagging and noisy). In an IMM, modes at +omega and
+/// -omega beside a straight NCV mode follow such turns without lag.
+/// Process noise: continuous white acceleration of PSD q per horizontal axis (q_z vertically)
+/// entering the velocity, discretised exactly through the rotating dynamics,
+///   Q = q int_0^dt Phi(s) [0; I] [0; I]^T Phi(s)^T ds,
+/// which in closed form is (S = sin(w dt), C = cos(w dt))
+///   Q_pp = 2 q (dt - S/w) / w^2 I,  Q_pv = q [(1 - C)/w^2 I - (dt - S/w)/w J],  Q_vv = q dt I
+/// (-> the NCV blocks dt^3/3, dt^2/2, dt as w -> 0). Time-consistent like the NCV model (F is a
+/// matrix exponential and Q its exact integral). Series expansions for |w dt| < 1e-2 keep it exact to
+/// round-off near w = 0.
+class CoordinatedTurnModel final : public MotionModel {
+ public:
+  /// Preconditions: turn_rate finite (0 allowed: NCV); q, q_z finite and >= 0 (throws
+  /// std::invalid_argument otherwise).
+  CoordinatedTurnModel(double turn_rate_rad_per_s, double accel_psd_m2_per_s3, double vertical_accel_psd_m2_per_s3);
+  StateMatrix transition(double dt_s) const override;
+  StateMatrix process_noise(double dt_s) const override;
+  std::unique_ptr<MotionModel> clone() const override;
+  const char* name() const override { return "coordinated_turn"; }
+  double turn_rate_rad_per_s() const { return omega_; }
+  double accel_psd_m2_per_s3() const { return q_; }
+  double vertical_accel_psd_m2_per_s3() const { return q_z_; }
+
+ private:
+  double omega_;  ///< turn rate (rad/s), + counter-clockwise
+  double q_;      ///< horizontal acceleration PSD (m^2/s^3)
+  double q_z_;    ///< vertical acceleration PSD (m^2/s^3)
+};
+
 enum class MotionModelKind { kNearlyConstantVelocity, kRandomWalk };
 
 /// Makes a model; `noise` is q (m^2/s^3) for NCV and sigma (m/s per sqrt(s)) for the random walk.

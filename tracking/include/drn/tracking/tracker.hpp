@@ -32,7 +32,8 @@
 // approximations that would save little at this size.
 //
 // Filter: an ImmFilter (imm.hpp). With TrackerConfig::imm false it has one mode and is the plain
-// EKF/UKF bit for bit; with imm true, two NCV modes (straight flight, manoeuvre). Gating uses the
+// EKF/UKF bit for bit; with imm true, two NCV modes (straight flight, manoeuvre) or, with a turn rate,
+// an NCV and two coordinated-turn modes (straight, left, right). Gating uses the
 // innovation of its combined estimate (why: imm.hpp); the checkpoints hold every mode's state and
 // the mode probabilities, so the re-filter still equals in-order filtering (tested).
 //
@@ -95,6 +96,14 @@ struct TrackerConfig {
   double imm_manoeuvre_motion_noise = 0.2;
   double imm_straight_sojourn_s = 20.0;
   double imm_manoeuvre_sojourn_s = 8.0;
+  /// With imm true and a turn rate > 0: the fixed-turn-rate IMM instead, three modes {NCV straight
+  /// (q = motion_noise), coordinated turn at +rate, coordinated turn at -rate} (motion_models.hpp;
+  /// both turns with q = imm_turn_motion_noise, vertical_motion_noise vertically), mean sojourn times
+  /// imm_straight_sojourn_s and imm_manoeuvre_sojourn_s (each turn), a mode left towards the other two
+  /// equally (imm.hpp). imm_manoeuvre_motion_noise is then unused. 0: the two NCV modes above.
+  /// Needs the NCV motion model (the random walk has no turn counterpart).
+  double imm_turn_rate_rad_per_s = 0.0;
+  double imm_turn_motion_noise = 0.01;
   /// Altitude band of the targets of interest (m, ENU up). At the end of every step an estimate
   /// outside the band is projected onto its edge (StateFilter::project_onto_constraint: an inequality
   /// constraint, active only when violated, covariance kept). Why: ranges from radars flying in one
