@@ -69,19 +69,20 @@ namespace {
 // The CT model's scalar functions of (w, dt), x = w dt, with series below |x| = 1e-2 (the truncation
 // error, ~x^6 relative, is below 1e-12): S/w, (1-C)/w, (1-C)/w^2, (dt - S/w)/w, (dt - S/w)/w^2.
 struct TurnTerms {
+  double S, C;  ///< sin(w dt), cos(w dt): the velocity rotation
   double s_w, c_w, c_w2, r_w, r_w2;
 };
 TurnTerms turn_terms(double w, double dt) {
   const double x = w * dt;
+  const double S = std::sin(x), C = std::cos(x);
   if (std::abs(x) < 1e-2) {
     const double x2 = x * x;
-    return {dt * (1.0 - x2 / 6.0 + x2 * x2 / 120.0), dt * x * (0.5 - x2 / 24.0 + x2 * x2 / 720.0),
+    return {S, C, dt * (1.0 - x2 / 6.0 + x2 * x2 / 120.0), dt * x * (0.5 - x2 / 24.0 + x2 * x2 / 720.0),
             dt * dt * (0.5 - x2 / 24.0 + x2 * x2 / 720.0), dt * dt * x * (1.0 / 6.0 - x2 / 120.0 + x2 * x2 / 5040.0),
             dt * dt * dt * (1.0 / 6.0 - x2 / 120.0 + x2 * x2 / 5040.0)};
   }
-  const double S = std::sin(x), C = std::cos(x);
   const double r = dt - S / w;
-  return {S / w, (1.0 - C) / w, (1.0 - C) / (w * w), r / w, r / (w * w)};
+  return {S, C, S / w, (1.0 - C) / w, (1.0 - C) / (w * w), r / w, r / (w * w)};
 }
 }  // namespace
 
@@ -93,7 +94,6 @@ CoordinatedTurnModel::CoordinatedTurnModel(double omega, double q, double q_z) :
 }
 StateMatrix CoordinatedTurnModel::transition(double dt) const {
   const TurnTerms t = turn_terms(omega_, dt);
-  const double S = std::sin(omega_ * dt), C = std::cos(omega_ * dt);
   StateMatrix F = StateMatrix::Identity();
   // positions (0 east, 1 north) from the velocities (3, 4); J v = (-v_n, v_e)
   F(0, 3) = t.s_w;
@@ -101,10 +101,10 @@ StateMatrix CoordinatedTurnModel::transition(double dt) const {
   F(1, 3) = t.c_w;
   F(1, 4) = t.s_w;
   F(2, 5) = dt;
-  F(3, 3) = C;
-  F(3, 4) = -S;
-  F(4, 3) = S;
-  F(4, 4) = C;
+  F(3, 3) = t.C;
+  F(3, 4) = -t.S;
+  F(4, 3) = t.S;
+  F(4, 4) = t.C;
   return F;
 }
 StateMatrix CoordinatedTurnModel::process_noise(double dt) const {
