@@ -72,6 +72,18 @@ inline double rcs_for_snr(const ChirpTrainSynthesizer& synth, double range_m, do
   return std::pow(10.0, snr_per_sample_db / 10.0) * synth.thermal_noise_power_w() / p1;
 }
 
+/// `count` synthesized frames (frame indices 0, 1, ..., noise seed `seed`) of point targets, each
+/// target's RCS set for `snr_per_sample_db` per-sample SNR at its range (the `rcs_m2` given is replaced).
+inline std::vector<FrameCube> point_target_frames(const RadarConfig& radar, std::vector<PointTarget> targets,
+                                                  std::size_t count, double snr_per_sample_db, std::uint64_t seed) {
+  ChirpTrainSynthesizer synth(radar);
+  for (auto& t : targets) t.rcs_m2 = rcs_for_snr(synth, t.range_m, snr_per_sample_db);
+  const Scene scene = point_scene(radar, targets);
+  std::vector<FrameCube> frames(count);
+  for (std::size_t i = 0; i < count; ++i) synth.synthesize_frame(scene, i, seed, frames[i]);
+  return frames;
+}
+
 /// Writes `frames` synthesized frames of point targets to a capture file (format by extension), each
 /// target's RCS set for 0 dB per-sample SNR at its range (the `rcs_m2` given is replaced).
 inline void write_point_target_capture(const std::filesystem::path& file, const RadarConfig& radar,

@@ -235,13 +235,8 @@ struct ParallelCase {
 };
 ParallelCase parallel_case(std::size_t n_frames) {
   ParallelCase c{test::small_radar(64, 32, {0, 2, 1}), options_for({{0, 2, 1}, WindowKind::kHann, 1, 1}), {}};
-  ChirpTrainSynthesizer synth(c.radar);
   c.opt.cfar.pfa = 1e-3;  // some false alarms too, so the lists are long
-  std::vector<PointTarget> targets = {{30, 2.0, 0.2, 0.1, 0}, {60, -3.0, -0.4, 0.0, 0}};
-  for (auto& t : targets) t.rcs_m2 = test::rcs_for_snr(synth, t.range_m, -5);
-  const Scene scene = test::point_scene(c.radar, targets);
-  c.frames.resize(n_frames);
-  for (std::size_t i = 0; i < n_frames; ++i) synth.synthesize_frame(scene, i, 9, c.frames[i]);
+  c.frames = test::point_target_frames(c.radar, {{30, 2.0, 0.2, 0.1, 0}, {60, -3.0, -0.4, 0.0, 0}}, n_frames, -5, 9);
   return c;
 }
 

@@ -13,12 +13,8 @@ namespace {
 TEST(ZeroAllocation, ProcessAllocatesNothingAfterWarmUp) {
   for (auto kind : {CfarKind::kCellAveraging, CfarKind::kGreatestOf, CfarKind::kSmallestOf, CfarKind::kOrderStatistic}) {
     const RadarConfig radar = test::small_radar(128, 64, {0, 2, 1});
-    ChirpTrainSynthesizer synth(radar);
-    std::vector<test::PointTarget> targets = {{40, 1.5, 0.3, 0.1, 0}, {90, -2.0, -0.2, 0.0, 0}, {20, 0.0, 0.0, 0.0, 0}};
-    for (auto& t : targets) t.rcs_m2 = test::rcs_for_snr(synth, t.range_m, -10.0);
-    const Scene scene = test::point_scene(radar, targets);
-    std::vector<FrameCube> frames(4);
-    for (std::size_t i = 0; i < frames.size(); ++i) synth.synthesize_frame(scene, i, 1, frames[i]);
+    const std::vector<FrameCube> frames =
+        test::point_target_frames(radar, {{40, 1.5, 0.3, 0.1, 0}, {90, -2.0, -0.2, 0.0, 0}, {20, 0.0, 0.0, 0.0, 0}}, 4, -10.0, 1);
     ProcessingOptions opt;
     opt.rigor = FftPlanRigor::kEstimate;
     opt.cfar.kind = kind;
@@ -45,12 +41,7 @@ TEST(ZeroAllocation, ProcessAllocatesNothingAfterWarmUp) {
 // and the per-call error vector allocated on every batch before.)
 TEST(ZeroAllocation, ParallelProcessAllocatesNothingAfterWarmUp) {
   const RadarConfig radar = test::small_radar(128, 64, {0, 2, 1});
-  ChirpTrainSynthesizer synth(radar);
-  std::vector<test::PointTarget> targets = {{40, 1.5, 0.3, 0.1, 0}, {90, -2.0, -0.2, 0.0, 0}};
-  for (auto& t : targets) t.rcs_m2 = test::rcs_for_snr(synth, t.range_m, -10.0);
-  const Scene scene = test::point_scene(radar, targets);
-  std::vector<FrameCube> frames(6);
-  for (std::size_t i = 0; i < frames.size(); ++i) synth.synthesize_frame(scene, i, 1, frames[i]);
+  const std::vector<FrameCube> frames = test::point_target_frames(radar, {{40, 1.5, 0.3, 0.1, 0}, {90, -2.0, -0.2, 0.0, 0}}, 6, -10.0, 1);
   ProcessingOptions opt;
   opt.rigor = FftPlanRigor::kEstimate;
   opt.cfar.pfa = 1e-3;
