@@ -5,7 +5,8 @@
 // the slot) are then set up together: carrier phasor exp(j 2 pi f_a tau), beat step w and its
 // recurrence steps (w^k, k < 16; w^16, w^32; w^128) for all of them in vectorised double-precision
 // passes (ToneScratch), after which each RX row receives its tones up to four at a time per pass
-// (AVX-512; two otherwise) by float phasor recurrences. The chirp is finally quantised and
+// (AVX-512; two otherwise) by float phasor recurrences (a real three-term recurrence per part,
+// restarted from double every 128 samples). The chirp is finally quantised and
 // interleaved into the cube. Everything lives in buffers sized at construction or grown with the
 // scene (never per frame in a steady scene).
 // (Until 2026-12 the setup ran tone by tone, scalar, in one long latency chain: half the frame time.)
@@ -308,7 +309,8 @@ DRN_INLINE void fill_noise_body(float* re, float* im, std::size_t padded, float 
 }
 
 
-/// One tone z0 w^n, n = 0..padded-1, in two groups of sixteen lanes: A holds samples n..n+15,
+/// The phase-noise path (add_tone_pn_body; the passes without phase noise use the three-term
+/// recurrence of add_tones_body below): one tone z0 w^n, n = 0..padded-1, in two groups of sixteen lanes: A holds samples n..n+15,
 /// B samples n+16..n+31 (independent recurrence chains, so that the multiply latency of one hides
 /// behind the others), all stepping by w^32 in float. Every kBlock = 128 samples the lanes restart
 /// from the double-precision recurrence z_{b+1} = z_b w^128: A = float(z_b) * float(w^k) (w^k,
@@ -326,6 +328,9 @@ struct ToneView {
   const float* w16_w32;
   const std::complex<double>* w_block;
   const std::complex<double>* z0;
+  const float* cheb_c;       ///< 2 Re(w^16) per tone (float)
+  const double* anchor;      ///< w^16, w^32, w^48 (double), planes re/im of `stride` tones
+  std::size_t stride;
 };
 /// One tone's steps as the kernels use them.
 struct ToneSteps {
@@ -386,62 +391,142 @@ DRN_INLINE void add_tone_pn_body(float* re, float* im, std::size_t padded, std::
 
 /// T tones added to one row in one pass: every sample becomes row + tone 0 + tone 1 + ... in tone
 /// order (the same sums in the same order as adding the tones one after the other), with the T
-/// recurrences in flight together so that the multiply latency of one hides behind the others, and
-/// one load and one store of the row per T tones.
+/// recurrences in flight together so that the latency of one hides behind the others, and one load
+/// and one store of the row per T tones.
+///
+/// Each tone within a block of 128 samples (eight vectors v_0..v_7 of 16 lanes, v_p holding samples
+/// b + 16 p + k) follows the real three-term (Chebyshev) recurrence v_{p+1} = c v_p - v_{p-1},
+/// c = w^16 + w^-16 = 2 Re(w^16), which a tone z0 w^n with |w| = 1 satisfies exactly (real and
+/// imaginary parts separately): one fused multiply-subtract per real vector, against two products
+/// and two FMAs per complex vector for the step z *= w^32 (until 2026-12-18). The block starts from
+/// an anchor in its middle, v_3 = float(z_b w^48) * float(w^k) (z in double, stepped by w^128 from
+/// block to block) and v_4 = v_3 * float(w^16), and runs forward to v_7 and backward
+/// (v_{p-1} = c v_p - v_{p+1}) to v_0: at most 4 steps from the anchor instead of 7.
+/// Error bound (u = 2^-24, first order, relative to the amplitude A; tests/dsp/test_synth_batched.cpp
+/// checks it at beat frequencies that reach it): the anchor v_3 has error e_0 <= 4u (float z, float
+/// w^k, the FMA complex product <= 2u); v_4 = w^16 v_3 + f with |f| <= 3u (float w^16 and the
+/// product). Errors follow the same linear recurrence, e_k = U_{k-1}(c/2) e_1 - U_{k-2}(c/2) e_0 +
+/// sum_j U_{k-1-j}(c/2) g_j with U the Chebyshev polynomials of the second kind, |U_n| <= n + 1; the
+/// part (e_0, w^16 e_0) propagates as e_0 w^{16k} (no growth), f grows at most by U_{k-1} <= k, and
+/// each step injects g_j = (c_f - c) v_j + rounding with |c_f - c| <= u (|c| < 2) and the FMA's
+/// rounding <= u: |e_k| <= 4u + 3u k + 2u k (k - 1) / 2, for k = 4 (v_7) 28u = 1.67e-6 < 2e-6;
+/// backward, m = 3 steps (v_0), 4u + 3u m + u m (m + 1) = 25u. (A forward run from v_0 to v_7 would
+/// be 4u + 21u + 42u = 67u = 4e-6: the anchor is in the middle for this reason.) The worst case is
+/// near c = +-2 (16 omega near 0 or pi, beat frequencies near multiples of fs / 32), where the
+/// U_n reach n + 1. A partial last block (32, 64 or 96 samples: rows are padded to 32) is anchored
+/// at v_{nv/2-1} the same way, from z_b w^48 times conj(w^{16(3-a)}) (|w| = 1: the inverse).
 template <std::size_t W, std::size_t T>
 DRN_INLINE void add_tones_body(float* re, float* im, std::size_t padded, const ToneView& view, const std::uint32_t* idx) {
   using F = typename Vec<W>::F;
   constexpr std::size_t S = kLanes / W;
   const float* wr[T];
   const float* wi[T];
-  F step_re[T], step_im[T], h_re[T], h_im[T];
-  std::complex<double> z_block[T], w_block[T];
+  F h_re[T], h_im[T], cheb[T];
+  std::complex<double> z_anchor[T], w_block[T];
   #pragma GCC unroll 16
   for (std::size_t t = 0; t < T; ++t) {
     const ToneSteps steps(view, idx[t]);
     wr[t] = steps.wr;
     wi[t] = steps.wi;
-    step_re[t] = F{} + steps.w32_re;
-    step_im[t] = F{} + steps.w32_im;
     h_re[t] = F{} + steps.w16_re;
     h_im[t] = F{} + steps.w16_im;
+    cheb[t] = F{} + view.cheb_c[idx[t]];
     w_block[t] = steps.w_block;
-    z_block[t] = view.z0[idx[t]];
+    const std::complex<double> z0 = view.z0[idx[t]];
+    const double w48_re = view.anchor[4 * view.stride + idx[t]], w48_im = view.anchor[5 * view.stride + idx[t]];
+    z_anchor[t] = {z0.real() * w48_re - z0.imag() * w48_im, z0.real() * w48_im + z0.imag() * w48_re};
   }
-  for (std::size_t b0 = 0; b0 < padded; b0 += kBlock) {
-    F xr[T][2 * S], xi[T][2 * S];
+  // Row samples of vector p of the block += tone values v[t][j] (j < S sub-vectors), in tone order.
+  auto emit = [&](std::size_t b0, std::size_t p, const F (&vr)[T][S], const F (&vi)[T][S]) DRN_INLINE_LAMBDA {
+    #pragma GCC unroll 16
+    for (std::size_t j = 0; j < S; ++j) {
+      const std::size_t m = b0 + p * kLanes + j * W;
+      F acc_r = loadv<F>(re + m), acc_i = loadv<F>(im + m);
+      #pragma GCC unroll 16
+      for (std::size_t t = 0; t < T; ++t) {
+        acc_r = acc_r + vr[t][j];
+        acc_i = acc_i + vi[t][j];
+      }
+      storev(re + m, acc_r);
+      storev(im + m, acc_i);
+    }
+  };
+  // One block of NV vectors (NV = 8, or 6, 4, 2 for the last), anchored at vector A = NV / 2 - 1.
+  auto block = [&](std::size_t b0, auto nv_c) DRN_INLINE_LAMBDA {
+    constexpr std::size_t NV = decltype(nv_c)::value;
+    constexpr std::size_t A = NV / 2 - 1;
+    F x0r[T][S], x0i[T][S], x1r[T][S], x1i[T][S];  // forward pair (v_{p-1}, v_p)
     #pragma GCC unroll 16
     for (std::size_t t = 0; t < T; ++t) {
-      const float zr = static_cast<float>(z_block[t].real()), zi = static_cast<float>(z_block[t].imag());
+      std::complex<double> za = z_anchor[t];
+      if constexpr (A != 3) {  // z_b w^{16 A} = (z_b w^48) conj(w^{16 (3 - A)})
+        const double br = view.anchor[(2 * (2 - A)) * view.stride + idx[t]];
+        const double bi = -view.anchor[(2 * (2 - A) + 1) * view.stride + idx[t]];
+        za = {za.real() * br - za.imag() * bi, za.real() * bi + za.imag() * br};
+      }
+      const float zr = static_cast<float>(za.real()), zi = static_cast<float>(za.imag());
       #pragma GCC unroll 16
       for (std::size_t j = 0; j < S; ++j) {
         const F k_re = loadv<F>(wr[t] + j * W), k_im = loadv<F>(wi[t] + j * W);
-        cmul(F{} + zr, F{} + zi, k_re, k_im, xr[t][j], xi[t][j]);
-        cmul(xr[t][j], xi[t][j], h_re[t], h_im[t], xr[t][S + j], xi[t][S + j]);
+        cmul(F{} + zr, F{} + zi, k_re, k_im, x0r[t][j], x0i[t][j]);
+        cmul(x0r[t][j], x0i[t][j], h_re[t], h_im[t], x1r[t][j], x1i[t][j]);
       }
     }
-    const std::size_t end = std::min(padded, b0 + kBlock);
-    // The lanes step only between the block's groups of 32 samples, not after the last one (whose
-    // product would be discarded: a quarter of the multiplies of a 128-sample block).
-    auto group = [&](std::size_t n, auto step) DRN_INLINE_LAMBDA {
+    emit(b0, A, x0r, x0i);
+    emit(b0, A + 1, x1r, x1i);
+    F y0r[T][S], y0i[T][S], y1r[T][S], y1i[T][S];  // backward pair (v_p, v_{p+1})
+    #pragma GCC unroll 16
+    for (std::size_t t = 0; t < T; ++t) {
       #pragma GCC unroll 16
-      for (std::size_t j = 0; j < 2 * S; ++j) {
-        const std::size_t m = n + j * W;
-        F acc_r = loadv<F>(re + m), acc_i = loadv<F>(im + m);
-        #pragma GCC unroll 16
-        for (std::size_t t = 0; t < T; ++t) {
-          acc_r = acc_r + xr[t][j];
-          acc_i = acc_i + xi[t][j];
-          if constexpr (decltype(step)::value) cmul(xr[t][j], xi[t][j], step_re[t], step_im[t], xr[t][j], xi[t][j]);
-        }
-        storev(re + m, acc_r);
-        storev(im + m, acc_i);
+      for (std::size_t j = 0; j < S; ++j) {
+        y0r[t][j] = x0r[t][j];
+        y0i[t][j] = x0i[t][j];
+        y1r[t][j] = x1r[t][j];
+        y1i[t][j] = x1i[t][j];
       }
-    };
-    std::size_t n = b0;
-    for (; n + kToneLanes < end; n += kToneLanes) group(n, std::true_type{});
-    group(n, std::false_type{});
-    for (std::size_t t = 0; t < T; ++t) z_block[t] *= w_block[t];
+    }
+    #pragma GCC unroll 16
+    for (std::size_t p = A + 2; p < NV; ++p) {
+      #pragma GCC unroll 16
+      for (std::size_t t = 0; t < T; ++t) {
+        #pragma GCC unroll 16
+        for (std::size_t j = 0; j < S; ++j) {
+          const F nr = fma_v(cheb[t], x1r[t][j], -x0r[t][j]), ni = fma_v(cheb[t], x1i[t][j], -x0i[t][j]);
+          x0r[t][j] = x1r[t][j];
+          x0i[t][j] = x1i[t][j];
+          x1r[t][j] = nr;
+          x1i[t][j] = ni;
+        }
+      }
+      emit(b0, p, x1r, x1i);
+    }
+    #pragma GCC unroll 16
+    for (std::size_t q = 0; q < A; ++q) {
+      const std::size_t p = A - 1 - q;
+      #pragma GCC unroll 16
+      for (std::size_t t = 0; t < T; ++t) {
+        #pragma GCC unroll 16
+        for (std::size_t j = 0; j < S; ++j) {
+          const F nr = fma_v(cheb[t], y0r[t][j], -y1r[t][j]), ni = fma_v(cheb[t], y0i[t][j], -y1i[t][j]);
+          y1r[t][j] = y0r[t][j];
+          y1i[t][j] = y0i[t][j];
+          y0r[t][j] = nr;
+          y0i[t][j] = ni;
+        }
+      }
+      emit(b0, p, y0r, y0i);
+    }
+  };
+  std::size_t b0 = 0;
+  for (; b0 + kBlock <= padded; b0 += kBlock) {
+    block(b0, std::integral_constant<std::size_t, 8>{});
+    for (std::size_t t = 0; t < T; ++t) z_anchor[t] *= w_block[t];
+  }
+  switch ((padded - b0) / kLanes) {  // (padded is a multiple of 2 kLanes)
+    case 6: block(b0, std::integral_constant<std::size_t, 6>{}); break;
+    case 4: block(b0, std::integral_constant<std::size_t, 4>{}); break;
+    case 2: block(b0, std::integral_constant<std::size_t, 2>{}); break;
+    default: break;
   }
 }
 
@@ -571,7 +656,8 @@ DRN_INLINE void small_phasors_body(const double* x_rad, std::size_t n, double* o
 /// tones at a time with the same operations per tone (same bits). Same padding contract.
 template <std::size_t W>
 DRN_INLINE void tone_steps_body(const double* w_re, const double* w_im, std::size_t n, float* wk_re, float* wk_im,
-                                float* hw, std::complex<double>* w_block) {
+                                float* hw, std::complex<double>* w_block, float* cheb_c, double* anchor,
+                                std::size_t stride) {
   using D = typename VecD<W>::D;
   using FH = typename VecD<W>::FH;
   constexpr std::size_t WD = W / 2;
@@ -652,6 +738,17 @@ DRN_INLINE void tone_steps_body(const double* w_re, const double* w_im, std::siz
     const C w16 = mul(w8, w8), w32 = mul(w16, w16), w64 = mul(w32, w32), wb = mul(w64, w64);
     const FH h16r = __builtin_convertvector(w16.re, FH), h16i = __builtin_convertvector(w16.im, FH);
     const FH h32r = __builtin_convertvector(w32.re, FH), h32i = __builtin_convertvector(w32.im, FH);
+    // The three-term recurrence's coefficient c = w^16 + w^-16 = 2 Re(w^16) (|w| = 1: w is a
+    // product of unit phasors), rounded to float once, and the anchor steps w^16, w^32, w^48 in
+    // double (add_tones_body), in planes of `stride` tones (whole vectors: the scratch is padded).
+    storev(cheb_c + t0, __builtin_convertvector(w16.re + w16.re, FH));
+    const C w48 = mul(w16, w32);
+    storev(anchor + t0, w16.re);
+    storev(anchor + stride + t0, w16.im);
+    storev(anchor + 2 * stride + t0, w32.re);
+    storev(anchor + 3 * stride + t0, w32.im);
+    storev(anchor + 4 * stride + t0, w48.re);
+    storev(anchor + 5 * stride + t0, w48.im);
     if constexpr (WD == 8) {
       // (re16, im16, re32, im32) of tone l and (re, im) of w^128 by in-register interleaves and
       // whole-vector stores (the scratch is padded to whole vectors of 8 tones) rather than 48
@@ -796,7 +893,8 @@ struct SynthKernels {
   void (*fill_noise)(float*, float*, std::size_t, float, LaneRng&);
   void (*unit_phasors)(const double*, std::size_t, double*, double*);
   void (*small_phasors)(const double*, std::size_t, double*, double*);
-  void (*tone_steps)(const double*, const double*, std::size_t, float*, float*, float*, std::complex<double>*);
+  void (*tone_steps)(const double*, const double*, std::size_t, float*, float*, float*, std::complex<double>*, float*,
+                     double*, std::size_t);
   void (*add_tones)(float*, float*, std::size_t, const ToneView&, const std::uint32_t*, std::size_t);
   void (*add_tone_pn)(float*, float*, std::size_t, const ToneView&, std::size_t, const float*, const float*);
   std::size_t (*write_chirp)(cf32*, const float*, const float*, std::size_t, bool, float, float);
@@ -813,8 +911,9 @@ struct SynthKernels {
     small_phasors_body<W>(x, n, re, im);                                                                  \
   }                                                                                                       \
   attr void tone_steps_##suffix(const double* w_re, const double* w_im, std::size_t n, float* wk_re,      \
-                                float* wk_im, float* hw, std::complex<double>* w_block) {                 \
-    tone_steps_body<W>(w_re, w_im, n, wk_re, wk_im, hw, w_block);                                         \
+                                float* wk_im, float* hw, std::complex<double>* w_block, float* cheb_c,    \
+                                double* anchor, std::size_t stride) {                                     \
+    tone_steps_body<W>(w_re, w_im, n, wk_re, wk_im, hw, w_block, cheb_c, anchor, stride);                 \
   }                                                                                                       \
   attr void add_tones_##suffix(float* re, float* im, std::size_t padded, const ToneView& view,            \
                                const std::uint32_t* idx, std::size_t n) {                                 \
@@ -953,6 +1052,8 @@ void ChirpTrainSynthesizer::ToneScratch::reserve(std::size_t scatterers, std::si
     wk_re.resize(tones * kLanes);
     wk_im.resize(tones * kLanes);
     w16_w32.resize(tones * 4);
+    cheb_c.resize(tones);
+    anchor.resize(tones * 6);
     order.resize(tones);
   }
 }
@@ -1152,9 +1253,11 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
       ts.w_im[t] = b_re * a_im + b_im * a_re;
     }
   }
+  const std::size_t anchor_stride = ts.carrier_cycles.size();  // the tone capacity (reserve)
   k.tone_steps(ts.w_re.data(), ts.w_im.data(), ntone, ts.wk_re.data(), ts.wk_im.data(), ts.w16_w32.data(),
-               ts.w_block.data());
-  const ToneView view{ts.wk_re.data(), ts.wk_im.data(), ts.w16_w32.data(), ts.w_block.data(), ts.z0.data()};
+               ts.w_block.data(), ts.cheb_c.data(), ts.anchor.data(), anchor_stride);
+  const ToneView view{ts.wk_re.data(), ts.wk_im.data(), ts.w16_w32.data(), ts.w_block.data(), ts.z0.data(),
+                      ts.cheb_c.data(), ts.anchor.data(), anchor_stride};
 
   if (!opt.phase_noise) {
     // Every RX row gets its tones in the order (scatterer, tx), several recurrences per pass.

@@ -118,6 +118,46 @@ TEST(SynthBatched, EveryToneCountAndTurningPhasesFollowTheFormula) {
   }
 }
 
+TEST(SynthBatched, RecurrenceStaysWithinItsBoundAtTheWorstBeatFrequencies) {
+  // The tone lanes follow the three-term recurrence v_{p+1} = c v_p - v_{p-1}, c = 2 cos(16 omega),
+  // from an anchor in the middle of each 128-sample block (synthesizer.cpp add_tones_body). Its
+  // errors grow fastest where |U_n(c/2)| reaches n + 1, i.e. c near +-2: beat frequencies within a
+  // few 1e-6 fs of the multiples of fs / 32 (16 omega near 0 or pi), where the rounding of c to float
+  // enters most. The derived bound there is 28 u = 1.67e-6 (u = 2^-24), inside kRecurrenceBound =
+  // 2e-6 (plus the two float roundings of kSampleBound). One boresight scatterer (antenna term 0:
+  // the beat is exactly 2 S R / c), 32 multiples x 21 offsets of +-1e-5 fs, Ns = 224 (a whole block
+  // and a 96-sample partial one) and 160, 192 (partial blocks of 32 and 64) at fewer offsets.
+  // A run from the block's start to its end (7 steps) instead reaches 2.5e-6 on this grid (float
+  // model of the kernel), so the grid fails it.
+  for (const int samples : {224, 160, 192}) {
+    const RadarConfig config = default_radar(1, samples);
+    const ReferenceModel ref(config);
+    ChirpTrainSynthesizer synth(config);
+    const int step = samples == 224 ? 1 : 10;
+    double worst = 0.0, worst_f = 0.0;
+    for (int m = 1; m <= 32; ++m) {
+      for (int k = -10; k <= 10; k += step) {
+        const double f_over_fs = m / 32.0 + k * 1e-6;
+        const double range = f_over_fs * ref.fs * kSpeedOfLight_mps / (2.0 * ref.slope);
+        Scene scene = clean_scene();
+        auto source = std::make_shared<TurningPhasePoints>(std::vector<TurningPhasePoints::Point>{
+            {Eigen::Vector3d(0, 0, range), Eigen::Vector3d::Zero(), 1.0, 0.3 + m, 0.0}});
+        Target target;
+        target.name = "point";
+        target.source = source;
+        scene.targets.push_back(target);
+        FrameCube cube;
+        synth.synthesize_frame(scene, 0, 1, cube);
+        const double e = worst_relative_error(config, *source, cube, 1, samples, 0.0);
+        if (e > worst) worst = e, worst_f = f_over_fs;
+      }
+    }
+    std::printf("Ns %d: worst |x - formula| / a = %.3g at f_b = %.7f fs (bound %.3g)\n", samples, worst, worst_f,
+                kSampleBound + kFloatPhase);
+    EXPECT_LE(worst, kSampleBound + kFloatPhase) << "Ns " << samples;
+  }
+}
+
 TEST(SynthBatched, FarAntennaUsesTheExactAntennaPhasor) {
   // An RX antenna 4000 half-wavelengths (7.8 m) off the others puts the antenna part of the beat
   // step, 2 pi S (p.u) / (c fs), at ~0.08 rad, beyond the 0.05 rad of its series: the synthesizer

@@ -2,11 +2,15 @@
 // independently in test_synthesizer_common.hpp (double precision, one exp per sample).
 //
 // Error budget used for the tolerances (all relative to the sample magnitude a):
-//  - a sample at n = 0 is the double-precision start phasor rounded once to float: error <= 2^-24
-//    per component, so its phase is off by <= 2^-24 rad (kFloatPhase);
-//  - later samples add the phasor recurrence's error, bounded by kRecurrenceBound = 2e-6 (7 float
-//    lane steps of ~2.5e-7 each, restarted from double every 64 samples; synthesizer.cpp), which
-//    RecurrenceDriftIsBounded below measures directly.
+//  - every sample, the first included, carries the phasor recurrence's error, bounded by
+//    kRecurrenceBound = 2e-6 (derived: 28 u = 1.67e-6, u = 2^-24, for the three-term recurrence
+//    run at most 4 steps from an anchor restarted in double every 128 samples; synthesizer.cpp
+//    add_tones_body), which RecurrenceDriftIsBounded below measures directly, plus float
+//    accumulation and storage. (Until 2026-12-18 the sample at n = 0 was the double-precision start
+//    phasor rounded once to float, within 2^-24 rad; now it is 3 backward steps from the anchor.)
+//    Rows of at most 32 samples (the phase tests below use Ns = 8 and 16) are a single 32-sample
+//    block anchored at n = 0, so their first sample is still float(z0) exactly rounded: 2^-24 rad
+//    (kFloatPhase).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -223,7 +227,9 @@ TEST(Synthesizer, RangeMigrationMovesTheBeatFrequencyOnlyWhenEnabled) {
     // The Doppler phase follows R(t) either way.
     const double dphi = wrap_pi(kTwoPi * ref.f_a * 2.0 * (range_last - r0) / kSpeedOfLight_mps);
     const double got = std::arg(std::complex<double>(cube.at(127, 0, 0, 0)) * std::conj(std::complex<double>(cube.at(0, 0, 0, 0))));
-    EXPECT_NEAR(wrap_pi(got - dphi), 0.0, 2 * kFloatPhase + 1e-9) << "migration " << migration;
+    // Each of the two samples is within kSampleBound (relative) of its formula, so its phase within
+    // asin(kSampleBound) ~ kSampleBound rad.
+    EXPECT_NEAR(wrap_pi(got - dphi), 0.0, 2 * kSampleBound + 1e-9) << "migration " << migration;
   }
 }
 

@@ -166,6 +166,8 @@ class ChirpTrainSynthesizer {
     std::vector<std::complex<double>> z0, w_block;     ///< first sample; w^128
     AlignedVector<float> wk_re, wk_im;          ///< w^k, k < 16, in float: 16 per tone
     AlignedVector<float> w16_w32;               ///< w^16 and w^32 in float (re, im, re, im) per tone
+    AlignedVector<float> cheb_c;                ///< 2 Re(w^16) in float (three-term recurrence), per tone
+    std::vector<double> anchor;                 ///< w^16, w^32, w^48 in double: 6 planes (k, re/im) of `tones` each
     std::vector<std::uint32_t> order;           ///< tones of one RX channel, in summation order
     void reserve(std::size_t scatterers, std::size_t tones);
   };
