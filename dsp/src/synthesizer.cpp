@@ -186,19 +186,62 @@ DRN_INLINE F fma_v(F a, F b, F c) {
   return r;
 }
 
-/// The constants of box_muller for one noise level, each ln coefficient times -sigma^2 (rounded to
-/// float once, by the same scalar operations in every clone).
-struct NoiseCoeffs {
-  float p[9];         ///< -sigma^2 x (h's coefficients of t^0 .. t^8)
-  float ln2;          ///< -sigma^2 ln 2
-  explicit NoiseCoeffs(float sigma) {
-    // h(t) ~ ln(1 + t) / t on [sqrt(1/2) - 1, sqrt(2) - 1]: 1 fixed, the other eight fitted (below).
-    static constexpr float kLnPoly[9] = {1.0f,           -0.499999821f, 0.333339334f, -0.250025839f, 0.199634761f,
-                                         -0.165517941f,  0.148837f,     -0.144268423f, 0.0897943452f};
-    const float s2 = sigma * sigma;
-    for (std::size_t k = 0; k < 9; ++k) p[k] = -s2 * kLnPoly[k];
-    ln2 = -s2 * 0.693147181f;
+/// ln m for the mantissa m in [m_lo, 2 m_lo), m_lo = 0x3F3504F4 the float just above sqrt(1/2), by
+/// a table of 32 intervals: interval j holds the m whose bits are m_lo + j 2^18 .. m_lo + (j + 1)
+/// 2^18 - 1 (the top five bits of m's offset from m_lo). kLnInv[j] is 1 / c_j rounded to float,
+/// c_j the midpoint of the interval (c_18 = 1: the interval holding m = 1); kLnC[j] is ln C_j
+/// rounded to float for C_j = 1 / kLnInv[j] exactly (computed in double), so that
+/// ln m = ln C_j + ln(1 + r) exactly with r = m kLnInv[j] - 1 (one FMA, rounded once), |r| <= 0.0153
+/// on every interval (r = m - 1 exact on interval 18, where ln C = 0: full relative accuracy near
+/// u1 = 1). Generated once by a 20-line program (double, then rounded to float), listed as hex.
+alignas(64) constexpr float kLnInv[32] = {
+    0x1.661516p+0,  0x1.5e6c74p+0, 0x1.5715fp+0,   0x1.500c78p+0,  0x1.494b6cp+0,  0x1.42ce82p+0,  0x1.3c91c8p+0,
+    0x1.369196p+0,  0x1.30ca8cp+0, 0x1.2b3986p+0,  0x1.25dbap+0,   0x1.20ae24p+0,  0x1.1bae9p+0,   0x1.16da88p+0,
+    0x1.122fep+0,   0x1.0dac8cp+0, 0x1.094ea2p+0,  0x1.05145ap+0,  0x1p+0,         0x1.f43372p-1,  0x1.e561ep-1,
+    0x1.d76a9ap-1,  0x1.ca3b52p-1, 0x1.bdc3b6p-1,  0x1.b1f52ap-1,  0x1.a6c29ap-1,  0x1.9c204p-1,   0x1.92037ep-1,
+    0x1.8862bcp-1,  0x1.7f3548p-1, 0x1.767336p-1,  0x1.6e1556p-1};
+alignas(64) constexpr float kLnC[32] = {
+    -0x1.57a3cp-2,  -0x1.418024p-2, -0x1.2bd48p-2,  -0x1.169bcap-2, -0x1.01d168p-2, -0x1.dae1e4p-3, -0x1.b2ec8ap-3,
+    -0x1.8bbaf4p-3, -0x1.6545c8p-3, -0x1.3f8606p-3, -0x1.1a753ap-3, -0x1.ec1a36p-4, -0x1.a48fa2p-4, -0x1.5e3f52p-4,
+    -0x1.191edep-4, -0x1.aa4848p-5, -0x1.248afcp-5, -0x1.41e79ep-6, 0x0p+0,         0x1.7dfce6p-6,  0x1.b55a38p-5,
+    0x1.52425cp-4,  0x1.c6731ep-4,  0x1.1bb7a2p-3,  0x1.52b182p-3,  0x1.883b6ep-3,  0x1.bc682ap-3,  0x1.ef4914p-3,
+    0x1.10771ep-2,  0x1.28b346p-2,  0x1.406002p-2,  0x1.5783c6p-2};
+
+#if defined(__x86_64__) || defined(__i386__)
+// table[j & 31] per lane by register permutes (data movement only: the same values as the scalar
+// lookup of the baseline clone); inlined into the clone of the same ISA.
+__attribute__((target("avx512f"))) inline Vec<16>::F lookup32_avx512(const float* table, Vec<16>::I j) {
+  return (Vec<16>::F)_mm512_permutex2var_ps(_mm512_load_ps(table), (__m512i)j, _mm512_load_ps(table + 16));
+}
+__attribute__((target("avx2"))) inline Vec<8>::F lookup32_avx2(const float* table, Vec<8>::I j) {
+  const __m256i idx = (__m256i)j;
+  const __m256 p0 = _mm256_permutevar8x32_ps(_mm256_load_ps(table), idx);
+  const __m256 p1 = _mm256_permutevar8x32_ps(_mm256_load_ps(table + 8), idx);
+  const __m256 p2 = _mm256_permutevar8x32_ps(_mm256_load_ps(table + 16), idx);
+  const __m256 p3 = _mm256_permutevar8x32_ps(_mm256_load_ps(table + 24), idx);
+  const __m256 bit3 = _mm256_castsi256_ps(_mm256_slli_epi32(idx, 28));  // sign bit = bit 3 of j
+  const __m256 bit4 = _mm256_castsi256_ps(_mm256_slli_epi32(idx, 27));  // sign bit = bit 4 of j
+  return (Vec<8>::F)_mm256_blendv_ps(_mm256_blendv_ps(p0, p1, bit3), _mm256_blendv_ps(p2, p3, bit3), bit4);
+}
+#endif
+template <class F, class I>
+DRN_INLINE F lookup32(const float* table, I j) {
+#if defined(__x86_64__) || defined(__i386__)
+  if constexpr (sizeof(F) == 64) {
+    return lookup32_avx512(table, j);
+  } else if constexpr (sizeof(F) == 32) {
+    return lookup32_avx2(table, j);
   }
+#endif
+  F out;
+  for (std::size_t k = 0; k < sizeof(F) / sizeof(float); ++k) out[k] = table[j[k] & 31];
+  return out;
+}
+
+/// The constant of box_muller for one noise level (the same scalar operation in every clone).
+struct NoiseCoeffs {
+  float minus_s2;  ///< -sigma^2
+  explicit NoiseCoeffs(float sigma) : minus_s2(-(sigma * sigma)) {}
 };
 
 /// Complex circular Gaussian noise with E|z|^2 = sigma^2 from two 24-bit draws per lane.
@@ -206,27 +249,29 @@ struct NoiseCoeffs {
 /// 24 bits of the first draw) and theta = phi + q pi / 2: the quadrant q is the top two bits of the
 /// second draw, phi = (pi / 2) k' 2^-22 - pi / 4 in [-pi/4, pi/4) from its next 22 bits k', so
 /// theta is uniform on 2^24 points of the circle.
-/// ln u1 = e ln 2 + ln m with the mantissa m folded into [sqrt(1/2), sqrt(2)) and
-/// ln m = t h(t), t = m - 1 (exact), h of degree 8 with h(0) = 1: the other eight coefficients
-/// fitted to ln(1 + t) / t on [sqrt(1/2) - 1, sqrt(2) - 1] by least squares on 400 Chebyshev nodes,
-/// reweighted towards the minimax fit (Lawson), in 40-digit arithmetic, then rounded to float; the
-/// rounded polynomial's t h(t) is within 4.1e-8 relative of ln(1 + t) on the whole interval
-/// (evaluated on 2e4 points in 40 digits), i.e. 2e-8 relative in the radius: of the order of the
-/// float rounding of the result (6e-8). The polynomial (Estrin's scheme) carries the factor
-/// -sigma^2 in its coefficients (NoiseCoeffs), so the square root gives the radius directly.
-/// -sigma^2 ln u1 >= 0 needs no clamp: for e = 0, t <= 0 and the factor is negative; for
-/// e <= -1, |e ln 2| >= 0.69 exceeds |ln m| <= 0.35. No division.
+/// ln u1 = e ln 2 + ln m with the mantissa m folded into [sqrt(1/2), sqrt(2)), and
+/// ln m = ln C_j + ln(1 + r) by the 32-interval table above (kLnInv, kLnC; two register permutes on
+/// AVX-512), ln(1 + r) = r + r^2 (-1/2 + r/3 - r^2/4) (|r| <= 0.0153: truncation r^5/5 < 1.3e-8 of
+/// ln(1 + r)); then one product by -sigma^2, so the square root gives the radius directly. Over all
+/// 2^24 inputs the float radius is within 1.16e-7 relative of sqrt(-ln u1) in double, float
+/// roundings included (the degree-8 polynomial before: 1.81e-7; both measured exhaustively with a
+/// scalar model of these operations, 18 Dec 2026). Seven multiply-pipe operations and two permutes
+/// instead of thirteen multiply-pipe operations.
+/// -sigma^2 ln u1 >= 0 needs no clamp: for e = 0 (m <= 1), ln m <= 0 (interval 18: r = m - 1 <= 0;
+/// below it ln m < -0.0117, far beyond the rounding), for e <= -1, |e ln 2| >= 0.69 exceeds
+/// |ln m| <= 0.35 (and the model checked ln u1 <= 0 over all 2^24 inputs). No division.
 /// cos phi = 1 + phi^2 C(phi^2), C of degree 2, and sin phi = phi + phi^3 S(phi^2), S of degree 2,
 /// fitted the same way on [0, pi/4] (C to cos, S to sin(x)/x with the constant 1 fixed): within
 /// 3.9e-8 (cos) and 4.3e-9 (sin) of the functions, the same order as the float rounding (and as the
 /// Taylor series to phi^8 / phi^9 used before, one multiply-add more each).
 /// The quadrant turn (c, s) -> (-s, c) -> (-c, -s) -> (s, -c) is a swap and two sign flips on the
 /// bits (exact). Every polynomial step is a fused multiply-add. Branch-free. The radius is cut at
-/// sqrt(24 ln 2) = 4.08 sigma (u1 >= 2^-24), probability 2^-24 per sample. (Until 2026-12 h had
-/// degree 10 with its first two coefficients fixed, the Taylor series had one term more each and
-/// the mantissa fold took nine integer operations instead of four: other bits. Before that the
-/// angle was theta = 4 phi with two double-angle steps and the radius was scaled by sigma
-/// afterwards, and before that a division-based atanh series for ln.)
+/// sqrt(24 ln 2) = 4.08 sigma (u1 >= 2^-24), probability 2^-24 per sample. (Until 2026-12-18 ln m
+/// was t h(t), t = m - 1, h of degree 8 by Estrin's scheme with -sigma^2 in its coefficients; before
+/// that h had degree 10, the Taylor series had one term more each and the mantissa fold took nine
+/// integer operations instead of four: other bits. Before that the angle was theta = 4 phi with two
+/// double-angle steps and the radius was scaled by sigma afterwards, and before that a
+/// division-based atanh series for ln.)
 template <class F, class I, class U>
 DRN_INLINE void box_muller(U a, U b, const NoiseCoeffs& c, F& zr, F& zi) {
   // float(k + 1) is exact (k + 1 <= 2^24); its bits give e and m of u1 = (k + 1) 2^-24 directly.
@@ -238,20 +283,18 @@ DRN_INLINE void box_muller(U a, U b, const NoiseCoeffs& c, F& zr, F& zi) {
   const I ix = (I)k1 - (0x3F3504F4 + (24 << 23));
   const I e = ix >> 23;
   const F m = (F)((ix & 0x007FFFFF) + 0x3F3504F4);
-  const F t = m - 1.0f;  // exact (Sterbenz: m in [1/2, 2])
-  // h(t) = sum_k p[k] t^k by Estrin's scheme (pairs, then t^2, t^4, t^8): a dependency chain of 4
-  // multiply-adds instead of Horner's 8.
-  auto cst = [&c](std::size_t k) DRN_INLINE_LAMBDA { return F{} + c.p[k]; };  // coefficient of t^k
-  const F t2 = t * t;
-  const F t4 = t2 * t2;
-  const F t8 = t4 * t4;
-  const F e0 = fma_v(cst(1), t, cst(0)), e1 = fma_v(cst(3), t, cst(2)), e2 = fma_v(cst(5), t, cst(4));
-  const F e3 = fma_v(cst(7), t, cst(6));
-  const F d0 = fma_v(fma_v(e3, t2, e2), t4, fma_v(e1, t2, e0));  // degrees 0..7
-  const F h = fma_v(cst(8), t8, d0);
-  const F r2 = fma_v(__builtin_convertvector(e, F), F{} + c.ln2, h * t);  // -sigma^2 ln u1
-  F r;
-  for (std::size_t k = 0; k < sizeof(F) / sizeof(float); ++k) r[k] = std::sqrt(r2[k]);  // sqrtps
+  const I j = (I)((U)ix >> 18);  // the interval: bits 4..0 (the permutes read only those)
+  const F r = fma_v(m, lookup32<F>(kLnInv, j), F{} - 1.0f);
+  const F r_sq = r * r;
+  F ln_q = fma_v(r, F{} - 0.25f, F{} + 0.333333343f);
+  ln_q = fma_v(r, ln_q, F{} - 0.5f);
+  const F ln_m = fma_v(r_sq, ln_q, r);  // ln(1 + r)
+  // ln u1 = e ln 2 + (ln C_j + ln(1 + r)): the two small terms first, the large e ln 2 added by
+  // the FMA with one rounding.
+  const F ln_u = fma_v(__builtin_convertvector(e, F), F{} + 0.693147181f, lookup32<F>(kLnC, j) + ln_m);
+  const F r2 = ln_u * c.minus_s2;  // -sigma^2 ln u1
+  F rad;
+  for (std::size_t k = 0; k < sizeof(F) / sizeof(float); ++k) rad[k] = std::sqrt(r2[k]);  // sqrtps
   const F phi = fma_v(__builtin_convertvector((I)((b >> 8) & 0x003FFFFFu), F), F{} + 1.57079633f * 0x1.0p-22f,
                       F{} - 0.785398163f);
   const F p2 = phi * phi;
@@ -269,8 +312,8 @@ DRN_INLINE void box_muller(U a, U b, const NoiseCoeffs& c, F& zr, F& zi) {
   const I d = (ci ^ si) & swap;
   const I x = (ci ^ d) ^ (I)((b ^ b1) & 0x80000000u);
   const I y = (si ^ d) ^ (I)(b & 0x80000000u);
-  zr = r * (F)x;
-  zi = r * (F)y;
+  zr = rad * (F)x;
+  zi = rad * (F)y;
 }
 
 /// Writes noise samples to (re, im), which start the chirp's accumulation (no separate zeroing
