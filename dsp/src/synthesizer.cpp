@@ -19,6 +19,7 @@
 #include <cstring>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <type_traits>
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -840,6 +841,13 @@ DRN_INLINE F adc_round(F x, float lo, float hi) {
   return (x + kMagic) - kMagic;  // not folded: no -ffast-math, no reassociation
 }
 
+/// adc_round for x already within [lo, hi] (the clamp is then the identity).
+template <class F>
+DRN_INLINE F adc_round(F x) {
+  constexpr float kMagic = 12582912.0f;
+  return (x + kMagic) - kMagic;
+}
+
 /// 1 when the ADC clips x: its rounding (after a pre-clip to [lo - 1, hi + 1]) leaves [lo, hi].
 DRN_INLINE bool adc_clips(float x, float lo, float hi) {
   constexpr float kMagic = 12582912.0f;
@@ -886,14 +894,33 @@ DRN_INLINE std::size_t write_chirp_body(cf32* dst, const float* re, const float*
 #endif
     storev(p, v);
   };
-  for (; n + W <= count; n += W) {
-    F r = loadv<F>(re + n), i = loadv<F>(im + n);
-    if (quantise) {
+  // The row's extremes first (a read pass over the row, in L1): where every part lies in [lo, hi]
+  // the clamp is the identity and the write pass only rounds (rows that clip are rare). Same values
+  // as clamping every sample. (Until 2026-12-18 one pass did extremes, clamp and rounding.)
+  if (quantise) {
+    for (std::size_t k = 0; k + W <= count; k += W) {
+      const F r = loadv<F>(re + k), i = loadv<F>(im + k);
       const F hi_part = r > i ? r : i, lo_part = r < i ? r : i;
       top = hi_part > top ? hi_part : top;  // (a NaN part never enters the extremes)
       bottom = lo_part < bottom ? lo_part : bottom;
-      r = adc_round(r, lo, hi);
-      i = adc_round(i, lo, hi);
+    }
+  }
+  float top_s = lo, bottom_s = hi;
+  for (std::size_t k = 0; k < W; ++k) {
+    top_s = std::max(top_s, top[k]);
+    bottom_s = std::min(bottom_s, bottom[k]);
+  }
+  const bool in_range = top_s <= hi && bottom_s >= lo;  // (vector part only; the tail clamps always)
+  for (; n + W <= count; n += W) {
+    F r = loadv<F>(re + n), i = loadv<F>(im + n);
+    if (quantise) {
+      if (in_range) {
+        r = adc_round(r);
+        i = adc_round(i);
+      } else {
+        r = adc_round(r, lo, hi);
+        i = adc_round(i, lo, hi);
+      }
     }
     if constexpr (W == 4) {
       put(out + 2 * n, __builtin_shufflevector(r, i, 0, 4, 1, 5));
@@ -907,11 +934,6 @@ DRN_INLINE std::size_t write_chirp_body(cf32* dst, const float* re, const float*
       put(out + 2 * n + 16,
              __builtin_shufflevector(r, i, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31));
     }
-  }
-  float top_s = lo, bottom_s = hi;
-  for (std::size_t k = 0; k < W; ++k) {
-    top_s = std::max(top_s, top[k]);
-    bottom_s = std::min(bottom_s, bottom[k]);
   }
   for (; n < count; ++n) {
     float r = re[n], i = im[n];
@@ -1180,7 +1202,9 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
   // Phase noise: the LO phase increments over this chirp (plus the longest delay before it) are
   // common to all scatterers and channels (one LO feeds every TX and RX).
   std::size_t pn_history = 0;
-  Xoshiro256 pn_rng(chirp_key ^ kPhaseNoise);
+  // (Seeded only when phase noise is on: four SplitMix64 steps per chirp otherwise wasted.)
+  std::optional<Xoshiro256> pn_rng;
+  if (opt.phase_noise) pn_rng.emplace(chirp_key ^ kPhaseNoise);
   const double ts_s = 1.0 / fs_hz_;
   if (opt.phase_noise) {
     double tau_max = 0.0;
@@ -1188,7 +1212,7 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
     pn_history = static_cast<std::size_t>(std::ceil(tau_max / ts_s)) + 1;
     if (pn_walk_.size() < ns + pn_history) pn_walk_.resize(ns + pn_history);
     const double step_sigma = std::sqrt(phase_noise_diffusion_rad2_per_s_ * ts_s);
-    for (std::size_t i = 0; i < ns + pn_history; ++i) pn_walk_[i] = step_sigma * pn_rng.normal();
+    for (std::size_t i = 0; i < ns + pn_history; ++i) pn_walk_[i] = step_sigma * pn_rng->normal();
   }
 
   LaneRng noise_rng(chirp_key ^ kThermal);
@@ -1328,7 +1352,7 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
       for (std::size_t j = base + 1 - q; j <= base; ++j) window += pn_walk_[j];
       for (std::size_t n = 0; n < ns; ++n) {
         if (n > 0) window += pn_walk_[base + n] - pn_walk_[base + n - q];
-        const double dphi = window + f * pn_walk_[base + n - q] + bridge_sigma * pn_rng.normal();
+        const double dphi = window + f * pn_walk_[base + n - q] + bridge_sigma * pn_rng->normal();
         pn_re_[n] = static_cast<float>(std::cos(dphi));
         pn_im_[n] = static_cast<float>(std::sin(dphi));
       }
