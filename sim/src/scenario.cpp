@@ -217,6 +217,16 @@ Scenario scenario_from_json(const json& j, const std::string& source) {
     r.number("heading_noise_rad_per_sqrt_s", s.target.heading_noise_rad_per_sqrt_s);
     r.number("max_turn_rate_deg_per_s", s.target.max_turn_rate_deg_per_s);
     r.number("look_ahead_m", s.target.look_ahead_m);
+    using SampleVelocity = TargetSettings::SampleVelocity;
+    std::string sample_velocity = s.target.sample_velocity == SampleVelocity::kNextStep ? "next_step" : "tangent";
+    r.string("sample_velocity", sample_velocity);
+    if (sample_velocity == "tangent")
+      s.target.sample_velocity = SampleVelocity::kTangent;
+    else if (sample_velocity == "next_step")
+      s.target.sample_velocity = SampleVelocity::kNextStep;
+    else
+      throw InputError(source + ": key 'target.sample_velocity' has value \"" + sample_velocity +
+                       "\", expected \"tangent\" or \"next_step\"");
     r.number("rcs_m2", s.target.rcs_m2);
     r.pair("bounds_min_m", s.target.bounds_min_m);
     r.pair("bounds_max_m", s.target.bounds_max_m);
@@ -453,6 +463,8 @@ json to_json(const Scenario& s) {
                  {"heading_noise_rad_per_sqrt_s", s.target.heading_noise_rad_per_sqrt_s},
                  {"max_turn_rate_deg_per_s", s.target.max_turn_rate_deg_per_s},
                  {"look_ahead_m", s.target.look_ahead_m},
+                 {"sample_velocity",
+                  s.target.sample_velocity == TargetSettings::SampleVelocity::kNextStep ? "next_step" : "tangent"},
                  {"rcs_m2", s.target.rcs_m2},
                  {"bounds_min_m", s.target.bounds_min_m},
                  {"bounds_max_m", s.target.bounds_max_m},

@@ -200,11 +200,19 @@ std::vector<TargetSample> target_random_walk(const TargetSettings& s, const Worl
       if (n_free == arc_steps) break;
     }
     if (turn != preferred && turn != 0.0) turn_side = turn > 0.0 ? +1 : -1;
+    // The sample's velocity: the tangent at p of the smooth path through the samples, whose heading
+    // bisects the headings of the step that reached p and the step about to be flown (the tangent at
+    // the middle point of the circle through three consecutive samples). That is the target's velocity
+    // at t_k, which its Doppler shows and an estimator at t_k estimates; the step's own velocity, the
+    // mean over [t_k, t_k+1], holds the turn the target makes after t_k as well ("next_step").
+    const bool next_step = s.sample_velocity == TargetSettings::SampleVelocity::kNextStep;
+    const double sample_heading = next_step ? heading + turn : heading + 0.5 * turn;
     heading = std::remainder(heading + turn, 2.0 * std::numbers::pi);
     circle_side = next_side;
-    const Eigen::Vector3d v = s.speed_mps * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0.0);
+    const Eigen::Vector3d step_v = s.speed_mps * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0.0);
+    const Eigen::Vector3d v = s.speed_mps * Eigen::Vector3d(std::cos(sample_heading), std::sin(sample_heading), 0.0);
     out[static_cast<std::size_t>(k)] = {k * slot_s, p, v};
-    p += v * slot_s;
+    p += step_v * slot_s;
   }
   return out;
 }

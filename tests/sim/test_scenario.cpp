@@ -79,6 +79,17 @@ TEST(Scenario, BadInputNamesKeyAndValue) {
   EXPECT_NE(no_room.find("target.start_m"), std::string::npos) << no_room;
   EXPECT_NE(no_room.find("turning circle"), std::string::npos) << no_room;
 
+  // The target's sample-velocity convention: "tangent" (default) or "next_step"; anything else is
+  // refused, naming the key and the value.
+  j = to_json(Scenario{});
+  j["target"]["sample_velocity"] = "forward";
+  const std::string sv = error_of(j);
+  EXPECT_NE(sv.find("target.sample_velocity"), std::string::npos) << sv;
+  EXPECT_NE(sv.find("forward"), std::string::npos) << sv;
+  j["target"]["sample_velocity"] = "next_step";
+  EXPECT_EQ(scenario_from_json(j, "test").target.sample_velocity, TargetSettings::SampleVelocity::kNextStep);
+  EXPECT_EQ(Scenario{}.target.sample_velocity, TargetSettings::SampleVelocity::kTangent);
+
   // The Doppler error law and the planner's information block.
   j = to_json(Scenario{});
   j["noise"]["radial_velocity_reference_range_m"] = -5.0;

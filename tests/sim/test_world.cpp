@@ -63,9 +63,23 @@ TEST(WorldBlockedPoint, ClearanceAndGround) {
   EXPECT_TRUE(w.blocked_point({50, 50, -0.1}, 0.0));
 }
 
+// Heading (rad) of step k, from sample k to sample k + 1: the path the target flies. (A sample's
+// velocity is the path's tangent at the sample, which bisects the steps before and after it.)
+double step_heading(const std::vector<TargetSample>& walk, std::size_t k) {
+  const Eigen::Vector3d d = walk[k + 1].position_m - walk[k].position_m;
+  return std::atan2(d.y(), d.x());
+}
+
+// Turn (rad) of the path at sample k, from step k-1 to step k (1 <= k <= size - 2).
+double step_turn(const std::vector<TargetSample>& walk, std::size_t k) {
+  return std::remainder(step_heading(walk, k) - step_heading(walk, k - 1), 2 * std::numbers::pi);
+}
+
 // Random walk in open space: every step has length speed * dt (constant speed), the altitude stays,
-// and the heading increments are N(0, sigma^2 dt): their sample variance over n steps lies within the
-// two-sided 99.9 % band of a chi-square(n) / n, approximated by 1 +- 3.29 sqrt(2/n) (n = 4000).
+// and the heading increments of the steps are N(0, sigma^2 dt): their sample variance over n steps
+// lies within the two-sided 99.9 % band of a chi-square(n) / n, approximated by 1 +- 3.29 sqrt(2/n)
+// (n = 4000). (Increments of the sample velocities, the tangents, are means of two consecutive
+// increments, with half the variance: they would fail this test.)
 TEST(TargetRandomWalk, SpeedAndHeadingIncrementStatistics) {
   TargetSettings s;
   s.start_m = {0, 0, 10};
@@ -88,9 +102,7 @@ TEST(TargetRandomWalk, SpeedAndHeadingIncrementStatistics) {
     ASSERT_NEAR(walk[k].position_m.z(), 10.0, 1e-12);
     ASSERT_NEAR(walk[k - 1].velocity_mps.norm(), 1.5, 1e-12);
     if (k >= 2) {
-      const double h0 = std::atan2(walk[k - 1].velocity_mps.y(), walk[k - 1].velocity_mps.x());
-      const double h1 = std::atan2(walk[k].velocity_mps.y(), walk[k].velocity_mps.x());
-      const double dh = std::remainder(h1 - h0, 2 * std::numbers::pi);
+      const double dh = step_turn(walk, static_cast<std::size_t>(k - 1));
       sum += dh;
       sum2 += dh * dh;
     }
@@ -101,13 +113,6 @@ TEST(TargetRandomWalk, SpeedAndHeadingIncrementStatistics) {
   EXPECT_NEAR(var / expected, 1.0, 3.29 * std::sqrt(2.0 / m));
   // Mean increment: zero within 3.29 standard errors.
   EXPECT_NEAR(sum / m, 0.0, 3.29 * std::sqrt(expected / m));
-}
-
-// Heading change (rad) from sample k-1's velocity to sample k's.
-double heading_change(const std::vector<TargetSample>& walk, std::size_t k) {
-  const Eigen::Vector3d& a = walk[k - 1].velocity_mps;
-  const Eigen::Vector3d& b = walk[k].velocity_mps;
-  return std::remainder(std::atan2(b.y(), b.x()) - std::atan2(a.y(), a.x()), 2 * std::numbers::pi);
 }
 
 // In the default city the walk never enters a building (with its clearance) nor leaves the bounds, flies
@@ -130,9 +135,9 @@ TEST(TargetRandomWalk, StaysInTheStreetsWithinTheTurnRateLimit) {
       ASSERT_GE(t.position_m.y(), sc.target.bounds_min_m[1]);
       ASSERT_LE(t.position_m.y(), sc.target.bounds_max_m[1]);
       ASSERT_NEAR(t.velocity_mps.norm(), sc.target.speed_mps, 1e-12) << "seed " << seed << " slot " << k;
-      if (k > 0) largest = std::max(largest, std::abs(heading_change(walk, k)));
-      if (k > 0) {
-        ASSERT_LE(std::abs(heading_change(walk, k)), max_turn + 1e-9) << "seed " << seed << " slot " << k;
+      if (k > 0 && k + 1 < walk.size()) {
+        largest = std::max(largest, std::abs(step_turn(walk, k)));
+        ASSERT_LE(std::abs(step_turn(walk, k)), max_turn + 1e-9) << "seed " << seed << " slot " << k;
       }
     }
   }
@@ -159,7 +164,9 @@ TEST(TargetRandomWalk, UTurnsInAClosedCorridorWithinTheTurnRateLimit) {
     for (std::size_t k = 1; k < walk.size(); ++k) {
       const Eigen::Vector3d& p = walk[k].position_m;
       ASSERT_TRUE(p.x() >= 0.0 && p.x() <= 100.0 && p.y() >= 0.0 && p.y() <= 26.0) << "seed " << seed << " slot " << k;
-      ASSERT_LE(std::abs(heading_change(walk, k)), max_turn + 1e-9) << "seed " << seed << " slot " << k;
+      if (k + 1 < walk.size()) {
+        ASSERT_LE(std::abs(step_turn(walk, k)), max_turn + 1e-9) << "seed " << seed << " slot " << k;
+      }
       if (walk[k].velocity_mps.x() * walk[k - 1].velocity_mps.x() < 0.0) ++reversals;
     }
     EXPECT_GE(reversals, 4) << "seed " << seed;  // it does fly end to end
@@ -184,8 +191,8 @@ TEST(TargetRandomWalk, FirstAvoidanceTurnAtAWallIsGentle) {
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
     std::mt19937_64 rng(seed);
     const auto walk = target_random_walk(s, open, 1.0, 200, rng);
-    for (std::size_t k = 1; k < walk.size(); ++k) {
-      const double turn = std::abs(heading_change(walk, k));
+    for (std::size_t k = 1; k + 1 < walk.size(); ++k) {
+      const double turn = std::abs(step_turn(walk, k));
       if (turn == 0.0) continue;
       ++walks_turning;
       EXPECT_LE(turn, 0.5 * max_turn + 1e-12) << "seed " << seed << " slot " << k;
@@ -193,6 +200,45 @@ TEST(TargetRandomWalk, FirstAvoidanceTurnAtAWallIsGentle) {
     }
   }
   EXPECT_GE(walks_turning, 10);  // about half the start headings face the wall (cos > 0.5 reaches it in 200 s)
+}
+
+// A sample's velocity is the target's velocity at the sample's time: speed along the tangent of the
+// smooth path through the samples, which bisects the steps before and after the sample (the tangent at
+// the middle point of the circle through three consecutive samples). The previous convention gave each
+// sample the velocity of the step flown after it (the mean over [t_k, t_k+1]), which holds the turn
+// made after t_k: half a turn (up to 4 deg at the limit) off the tangent, so this test fails on it; it
+// stays reachable as target.sample_velocity "next_step", with the same path (same draws). Default city,
+// 20 seeds x 300 slots; round-off allowance 1e-9 rad / 1e-9 m.
+TEST(TargetRandomWalk, SampleVelocityIsTheTangentOfThePathThroughTheSamples) {
+  const Scenario sc;
+  ASSERT_EQ(sc.target.sample_velocity, TargetSettings::SampleVelocity::kTangent);
+  const World w(sc.buildings, 0.0);
+  TargetSettings next_step = sc.target;
+  next_step.sample_velocity = TargetSettings::SampleVelocity::kNextStep;
+  int turning = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    std::mt19937_64 rng(seed), rng_next(seed);
+    const auto walk = target_random_walk(sc.target, w, 1.0, 300, rng);
+    const auto old = target_random_walk(next_step, w, 1.0, 300, rng_next);
+    ASSERT_EQ(walk.size(), old.size());
+    for (std::size_t k = 0; k < walk.size(); ++k) {
+      ASSERT_NEAR((walk[k].position_m - old[k].position_m).norm(), 0.0, 1e-9) << "seed " << seed << " slot " << k;
+      ASSERT_NEAR(walk[k].velocity_mps.norm(), sc.target.speed_mps, 1e-12);
+      if (k + 1 < walk.size()) {
+        // "next_step": the step's own velocity.
+        const Eigen::Vector3d step = walk[k + 1].position_m - walk[k].position_m;
+        ASSERT_NEAR((old[k].velocity_mps - step).norm(), 0.0, 1e-9) << "seed " << seed << " slot " << k;
+      }
+      if (k == 0 || k + 1 >= walk.size()) continue;
+      const double turn = step_turn(walk, k);
+      if (std::abs(turn) > 4.0 * std::numbers::pi / 180.0) ++turning;
+      const double bisector = step_heading(walk, k - 1) + 0.5 * turn;
+      const double h = std::atan2(walk[k].velocity_mps.y(), walk[k].velocity_mps.x());
+      ASSERT_NEAR(std::remainder(h - bisector, 2 * std::numbers::pi), 0.0, 1e-9) << "seed " << seed << " slot " << k;
+    }
+  }
+  // Turns above 4 deg (2 deg between the conventions) are common, so the check above is not vacuous.
+  EXPECT_GT(turning, 300);
 }
 
 // No heading at the start leaves room for the limit-turn circle: a clear error, not abrupt turns. The

@@ -90,6 +90,13 @@ struct TargetSettings {
   /// full turn at that rate is free, so it never turns at once.
   double max_turn_rate_deg_per_s = 8.0;  ///< turn radius 10.7 m at 1.5 m/s: a U-turn fits a 36 m street
   double look_ahead_m = 20.0;            ///< about twice the turn radius
+  /// The velocity a sample carries (the truth that is scored and that the Doppler sees), key
+  /// "sample_velocity": "tangent" (default): the velocity at the sample's time, along the tangent of the
+  /// smooth path through the samples (bisecting the headings of the steps before and after);
+  /// "next_step": the mean velocity of the step flown after the sample (the previous convention, which
+  /// holds the turn made after t_k, unknowable at t_k).
+  enum class SampleVelocity { kTangent, kNextStep };
+  SampleVelocity sample_velocity = SampleVelocity::kTangent;
   double rcs_m2 = 0.1;                           ///< article
   std::array<double, 2> bounds_min_m{-70.0, -70.0};  ///< the target stays in this east/north rectangle (the
   std::array<double, 2> bounds_max_m{70.0, 70.0};    ///< district the fixed radars guard)

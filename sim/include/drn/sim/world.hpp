@@ -47,8 +47,11 @@ struct TargetSample {
 /// only takes steps after which one of its two circles of turning at that limit is free (inside the
 /// bounds, clear of every building), the turn nearest the desired one; from such a state the limit turn
 /// towards the free circle is always available, so it never needs a sharper turn or a stop (no abrupt
-/// turn, whatever the walls). velocity_mps of sample k is the velocity over [t_k, t_k+1] (constant
-/// speed), of the last sample the previous one's. Deterministic for the generator's state. Throws
+/// turn, whatever the walls). velocity_mps of sample k is the target's velocity at t_k: the speed along
+/// the tangent of the smooth path through the samples, whose heading bisects the steps before and after
+/// sample k (settings.sample_velocity "tangent"; "next_step": the velocity of the step over
+/// [t_k, t_k+1], the previous convention). The path is the same either way. Deterministic for the
+/// generator's state. Throws
 /// drn::InputError if no heading at the start has a free turning circle (see check_target_start).
 std::vector<TargetSample> target_random_walk(const TargetSettings& settings, const World& world, double slot_s,
                                              int slots, std::mt19937_64& rng);
