@@ -423,6 +423,70 @@ TEST(Imm, TurnModesTrackConstantRateUTurnsWithLowerVelocityErrorThanTheNcvImm) {
   EXPECT_LT(ct, 0.85 * ncv);
 }
 
+// NEES of the fixed-turn-rate IMM with the default scenario's parameters (NCV straight q 0.002, turns
+// at +-8 deg/s q 0.01, vertical q 0.001 in all three, sojourn 8 / 4 / 4 s) on a target that does what
+// the IMM assumes: a jump-Markov system sampled exactly (the mode chain with Pi(dt), then the mode's
+// own transition and process noise), ranges only (2 cm) from six radars above the target, as in the
+// modes study. It separates the filter's machinery (mixing, CT transition and Q, second-order EKF
+// terms, moment matching) from the simulated target's mismatch with the model: the modes study reads
+// a mean NEES of 3.8 where this reads 5.97 (1000 runs). Bound: the two-sided 99 % interval of
+// chi-square(6 runs) / runs (one sample per run, at the last step; the mixture is not Gaussian, hence
+// 99 %, as the NCV test above). Without the spread-of-means term in the combined covariance the mean
+// is 6.80 and the test fails. With centimetre ranges the estimate rests mostly on the measurements, so
+// it does not resolve modest errors of Q or of the chain (twice the CT velocity q: 5.89; the chain at
+// half its rate: 6.13); the formula tests above (MotionModels.CoordinatedTurn*, ImmTransition.*) do.
+TEST(Imm, TurnModeImmIsConsistentOnATargetThatSwitchesAsItAssumes) {
+  constexpr int kRuns = 1000, kSteps = 60;
+  constexpr double kDt = 1.0;
+  const double w = 8.0 * std::numbers::pi / 180.0;
+  ModeVector tau(3);
+  tau << 8.0, 4.0, 4.0;
+  const ModeMatrix Pi = mode_transition_matrix(tau, kDt);
+  const NearlyConstantVelocityModel straight(0.002, 0.001);
+  const CoordinatedTurnModel left(w, 0.01, 0.001), right(-w, 0.01, 0.001);
+  const MotionModel* truth_model[3] = {&straight, &left, &right};
+  const test::Sigmas sig{0.02, 0.01, 0.1};
+  const std::vector<SensorState> radars = {test::fixed_sensor(40, 0, 45),   test::fixed_sensor(-20, 35, 50),
+                                           test::fixed_sensor(-20, -35, 40), test::fixed_sensor(0, 45, 60),
+                                           test::fixed_sensor(30, -30, 35),  test::fixed_sensor(-45, 5, 55)};
+  StateMatrix P0 = StateMatrix::Zero();
+  P0.diagonal() << 1, 1, 1, 0.25, 0.25, 0.01;
+  double nees_sum = 0.0;
+  int turning = 0;
+  for (int run = 0; run < kRuns; ++run) {
+    test::Gaussian g(9000 + static_cast<std::uint64_t>(run));
+    std::vector<std::unique_ptr<StateFilter>> models;
+    models.push_back(make_filter(FilterKind::kEkf, std::make_unique<NearlyConstantVelocityModel>(straight)));
+    models.push_back(make_filter(FilterKind::kEkf, std::make_unique<CoordinatedTurnModel>(left)));
+    models.push_back(make_filter(FilterKind::kEkf, std::make_unique<CoordinatedTurnModel>(right)));
+    ImmFilter imm(std::move(models), tau, stationary_mode_probabilities(tau));
+    StateVector truth;
+    truth << 0.0, 0.0, 10.0, 1.5, 0.0, 0.0;
+    ASSERT_TRUE(imm.initialize(test::sample(truth, P0, g), P0, 0.0));
+    const ModeVector st = stationary_mode_probabilities(tau);
+    auto draw = [&](auto row) {
+      const double u = g.uniform();
+      return u < row(0) ? 0 : u < row(0) + row(1) ? 1 : 2;
+    };
+    int mode = draw(st);
+    for (int k = 1; k <= kSteps; ++k) {
+      mode = draw(Pi.row(mode));
+      turning += mode != 0;
+      truth = test::propagate_truth(*truth_model[mode], truth, kDt, g);
+      for (std::size_t s = 0; s < radars.size(); ++s)
+        ASSERT_EQ(imm.update(test::measure(truth, radars[s], static_cast<int>(s), k * kDt, kRangeBit, sig, g)),
+                  UpdateStatus::kApplied);
+    }
+    nees_sum += test::nees(truth, imm.state(), imm.covariance());
+  }
+  const double anees = nees_sum / kRuns;
+  const double lo = chi_square_quantile(0.005, 6.0 * kRuns) / kRuns, hi = chi_square_quantile(0.995, 6.0 * kRuns) / kRuns;
+  std::printf("[ IMM CT NEES ] mean %.3f in [%.3f, %.3f] (%d runs, turning share of the truth %.2f)\n", anees, lo, hi,
+              kRuns, static_cast<double>(turning) / (kRuns * kSteps));
+  EXPECT_GT(anees, lo);
+  EXPECT_LT(anees, hi);
+}
+
 TEST(Imm, TurnModeConfigIsChecked) {
   TrackerConfig c;
   c.imm = true;
