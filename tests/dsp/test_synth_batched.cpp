@@ -189,22 +189,27 @@ TEST(SynthBatched, FarAntennaUsesTheExactAntennaPhasor) {
 TEST(SynthBatched, KernelSetsAgreeBitForBitWithManyTones) {
   // Seven scatterers (28 tones per chirp: groups of 3 in flight plus a remainder of 1), noise,
   // quantisation, with and without phase noise: the AVX-512 and AVX2 clones give the portable bits.
-  const RadarConfig config = default_radar(4, 100);
-  ChirpTrainSynthesizer portable(config, ChirpTrainSynthesizer::KernelChoice::kPortable);
-  for (auto choice : {ChirpTrainSynthesizer::KernelChoice::kFastest, ChirpTrainSynthesizer::KernelChoice::kAvx2}) {
-    ChirpTrainSynthesizer fast(config, choice);
-    for (bool phase_noise : {false, true}) {
-      Scene scene;  // noise and quantisation on
-      scene.options.phase_noise = phase_noise;
-      Target target;
-      target.name = "points";
-      target.source = std::make_shared<TurningPhasePoints>(make_points(7, 500.0));
-      scene.targets.push_back(target);
-      FrameCube a, b;
-      fast.synthesize_frame(scene, 1, 5, a);
-      portable.synthesize_frame(scene, 1, 5, b);
-      for (std::size_t k = 0; k < a.size(); ++k)
-        ASSERT_EQ(a.data()[k], b.data()[k]) << k << " phase noise " << phase_noise << " choice " << static_cast<int>(choice);
+  // Ns = 100 (one 128-sample block), 96, 160, 192 (rows ending in the partial blocks of 96, 32 and
+  // 64 samples, each anchored on its own: add_tones_body).
+  for (const int samples : {100, 96, 160, 192}) {
+    const RadarConfig config = default_radar(4, samples);
+    ChirpTrainSynthesizer portable(config, ChirpTrainSynthesizer::KernelChoice::kPortable);
+    for (auto choice : {ChirpTrainSynthesizer::KernelChoice::kFastest, ChirpTrainSynthesizer::KernelChoice::kAvx2}) {
+      ChirpTrainSynthesizer fast(config, choice);
+      for (bool phase_noise : {false, true}) {
+        Scene scene;  // noise and quantisation on
+        scene.options.phase_noise = phase_noise;
+        Target target;
+        target.name = "points";
+        target.source = std::make_shared<TurningPhasePoints>(make_points(7, 500.0));
+        scene.targets.push_back(target);
+        FrameCube a, b;
+        fast.synthesize_frame(scene, 1, 5, a);
+        portable.synthesize_frame(scene, 1, 5, b);
+        for (std::size_t k = 0; k < a.size(); ++k)
+          ASSERT_EQ(a.data()[k], b.data()[k]) << k << " phase noise " << phase_noise << " choice "
+                                               << static_cast<int>(choice) << " Ns " << samples;
+      }
     }
   }
 }
