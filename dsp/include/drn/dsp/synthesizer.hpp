@@ -34,12 +34,13 @@
 //   Swerling 1: each scatterer's complex gain is drawn CN(0, 1) once per frame.
 //
 // Numerics: per chirp and tone a start phasor and a step phasor in double, then sixteen float
-// phasor recurrences (lanes) restarted from double every 128 samples: every sample is within 2e-6
-// of the amplitude of the formula. The double-precision setup of a chirp (carrier and beat phasors
+// lanes per real part following the three-term recurrence v_{p+1} = 2 cos(16 omega) v_p - v_{p-1}
+// (steps of 16 samples), restarted from double in the middle of every 128-sample block: every
+// sample is within 2e-6 of the amplitude of the formula (derived bound 1.67e-6; synthesizer.cpp). The double-precision setup of a chirp (carrier and beat phasors
 // from a table and short series, the w^k product trees) is batched over all its tones (scatterer x
 // RX x TX) and vectorised across them; each RX row then receives its tones up to four at a time in one
-// pass (same sums in the same order as one at a time). The float complex products and the noise's
-// polynomials use fused multiply-adds. AVX-512 or AVX2 (+FMA) clones of the kernels are used when the
+// pass (same sums in the same order as one at a time). The recurrences, the float complex products
+// and the noise's polynomials use fused multiply-adds. AVX-512 or AVX2 (+FMA) clones of the kernels are used when the
 // CPU has them; they give bit-identical cubes to the baseline-ISA kernels (which call the correctly
 // rounded fmaf), so a seed gives the same cube on every x86-64 CPU.
 //
