@@ -424,16 +424,22 @@ class Checker {
     finite(h.system_loss_db, H, 0, "system_loss_db");
     finite(h.adc_full_scale_dbm, H, 0, "adc_full_scale_dbm");
     finite(h.phase_noise_dbc_per_hz, H, 0, "phase_noise_dbc_per_hz");
-    if (h.noise_figure_db < 0) {
-      fail(H, 0, "noise_figure_db", "noise figure " + num(h.noise_figure_db) + " dB: expected >= 0 dB");
-    }
-    if (h.system_loss_db < 0) {
-      fail(H, 0, "system_loss_db", "system loss " + num(h.system_loss_db) + " dB: expected >= 0 dB");
-    }
-    if (h.phase_noise_dbc_per_hz >= 0) {
-      fail(H, 0, "phase_noise_dbc_per_hz",
-           "phase noise " + num(h.phase_noise_dbc_per_hz) + " dBc/Hz: expected a negative value");
-    }
+    // Physical ranges, the same as a scene's "hardware" overrides (dsp/src/scene.cpp): the radar
+    // equation turns these dB figures into linear factors, and a finite but absurd value (1e300 dBm)
+    // overflows them to infinity, which reached the synthesizer's truth as SNR null and its cube as
+    // NaN quantised to zero words, a capture without echoes and without an error.
+    auto in_range = [&](double v, std::string_view field, const char* what, double lo, double hi, const char* unit) {
+      if (v < lo || v > hi) {
+        fail(H, 0, field, std::string(what) + " " + num(v) + " " + unit + ": expected " + num(lo) + " .. " + num(hi) + " " + unit);
+      }
+    };
+    in_range(h.tx_power_dbm, "tx_power_dbm", "TX power", -60.0, 60.0, "dBm");
+    in_range(h.tx_antenna_gain_dbi, "tx_antenna_gain_dbi", "TX antenna gain", -30.0, 60.0, "dBi");
+    in_range(h.rx_antenna_gain_dbi, "rx_antenna_gain_dbi", "RX antenna gain", -30.0, 60.0, "dBi");
+    in_range(h.noise_figure_db, "noise_figure_db", "noise figure", 0.0, 60.0, "dB");
+    in_range(h.system_loss_db, "system_loss_db", "system loss", 0.0, 100.0, "dB");
+    in_range(h.adc_full_scale_dbm, "adc_full_scale_dbm", "ADC full scale", -100.0, 60.0, "dBm");
+    in_range(h.phase_noise_dbc_per_hz, "phase_noise_dbc_per_hz", "phase noise", -200.0, -20.0, "dBc/Hz");
     const int bits_from_code = 12 + 2 * c_.adc_bits_code;
     if (h.adc_bits != bits_from_code) {
       fail(ConfigPart::kAdc, 0, "adc_bits_code",

@@ -525,8 +525,15 @@ namespace detail {
 
 std::string read_text_file(const std::filesystem::path& path, std::size_t max_bytes) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
+  const auto st = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(st)) {
     throw ConfigError(path.string() + ": cannot read the radar configuration (no such file)");
+  }
+  if (std::filesystem::is_directory(st)) {
+    throw ConfigError(path.string() + ": cannot read the radar configuration (a directory; expected a file)");
+  }
+  if (!std::filesystem::is_regular_file(st)) {
+    throw ConfigError(path.string() + ": cannot read the radar configuration (not a regular file)");
   }
   const auto size = std::filesystem::file_size(path, ec);
   if (ec) throw ConfigError(path.string() + ": cannot read the radar configuration (" + ec.message() + ")");

@@ -631,6 +631,48 @@ TEST(RadarJsonErrors, UnknownRepeatedAndMissingKeys) {
   EXPECT_HAS(json_error_of("[1, 2]"), "expected an object");
 }
 
+// dB figures far outside any radar overflowed the radar equation's linear factors: tx_power_dbm
+// 1e300 gave the synthesizer's truth SNR null and a capture of zero words, without an error. Each
+// figure has the range of a scene's hardware override (dsp/src/scene.cpp); its ends are accepted.
+TEST(RadarJsonErrors, HardwareFiguresOutsideTheirPhysicalRangeAreRefused) {
+  struct Case {
+    const char* key;
+    double lo, hi;
+  };
+  for (const Case& c : {Case{"tx_power_dbm", -60, 60}, Case{"tx_antenna_gain_dbi", -30, 60},
+                        Case{"rx_antenna_gain_dbi", -30, 60}, Case{"noise_figure_db", 0, 60},
+                        Case{"system_loss_db", 0, 100}, Case{"adc_full_scale_dbm", -100, 60},
+                        Case{"phase_noise_dbc_per_hz", -200, -20}}) {
+    const std::string text = default_json();
+    const auto at = text.find(std::string("\"") + c.key + "\": ");
+    ASSERT_NE(at, std::string::npos) << c.key;
+    const auto end = text.find_first_of(",}", at);
+    auto with = [&](const std::string& v) {
+      std::string t = text;
+      return t.replace(at, end - at, std::string("\"") + c.key + "\": " + v);
+    };
+    for (double ok : {c.lo, c.hi}) EXPECT_NO_THROW(drn::parse_radar_json(with(std::to_string(ok)), "radar.json")) << c.key << " " << ok;
+    for (const char* bad : {"1e300", "-1e300"}) {
+      EXPECT_HAS(json_error_of(with(bad)), std::string("key hardware.") + c.key);
+    }
+    EXPECT_HAS(json_error_of(with(std::to_string(c.hi + 1))), "expected");
+    EXPECT_HAS(json_error_of(with(std::to_string(c.lo - 1))), "expected");
+  }
+}
+
+// A directory given as the radar file was reported as "no such file".
+TEST(RadarFileErrors, DirectoryIsNamedAsSuch) {
+  const auto dir = std::filesystem::temp_directory_path() / "drn_test_radar_dir.cfg";
+  std::filesystem::create_directories(dir);
+  try {
+    drn::load_radar(dir);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_HAS(std::string(e.what()), "a directory; expected a file");
+  }
+  std::filesystem::remove(dir);
+}
+
 TEST(RadarJsonErrors, SharedValidationNamesTheKey) {
   EXPECT_HAS(json_error_of(json_with("\"slope_hz_per_s\": 10e12", "\"slope_hz_per_s\": 200e12")),
              "radar.json: key profile.slope_hz_per_s: slope 200 MHz/us: expected 0 < slope <= 100 MHz/us");
