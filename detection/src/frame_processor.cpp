@@ -6,6 +6,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdint>
+#include <cstring>
 #include <exception>
 #include <limits>
 #include <numbers>
@@ -80,8 +81,34 @@ double FrameProcessor::velocity_of_bin_mps(double signed_bin) const {
   return doppler_bin_to_mps(radar_, rd_->config().doppler_fft_size, signed_bin);
 }
 
+namespace {
+
+// Number of cells holding NaN or infinity (every exponent bit set). Branch-free over the bits, so
+// it vectorises: ~32 k cells of the default map, about 1 % of a frame's processing.
+std::size_t non_finite_cells(const AlignedVector<float>& power) {
+  std::size_t bad = 0;
+  const float* p = power.data();
+  for (std::size_t i = 0; i < power.size(); ++i) {
+    std::uint32_t bits;
+    std::memcpy(&bits, p + i, sizeof bits);
+    bad += (bits & 0x7f800000u) == 0x7f800000u;
+  }
+  return bad;
+}
+
+}  // namespace
+
 void FrameProcessor::process(const FrameCube& frame, std::vector<Detection>& out) {
   rd_->run(frame, power_);
+  // A NaN or infinite sample (a float .npy can hold them; no ADC does) spreads through both FFTs
+  // to the whole map, where every CFAR comparison is false: the frame would report no detection,
+  // a silent wrong answer. Sums beyond the float range (samples ~1e36) end the same way.
+  if (const std::size_t bad = non_finite_cells(power_.power); bad != 0) {
+    throw InputError("the frame's range-Doppler map has " + std::to_string(bad) + " of " +
+                     std::to_string(power_.power.size()) +
+                     " cells NaN or infinite: the frame holds NaN or infinite samples, or samples too large for "
+                     "float FFTs; expected finite ADC samples");
+  }
   cfar_->detect(power_, hits_);
   group_peaks(power_, hits_, options_.max_detections, mask_, peaks_);
   out.clear();

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <span>
@@ -324,6 +325,30 @@ TEST(ParallelFrames, LowestFailingFrameIsRethrown) {
     for (std::size_t f = 0; f < c.frames.size(); ++f)
       expect_same_detections(out[f], reference[f], std::to_string(threads) + " threads, batch after the failure");
   }
+}
+
+// One NaN or infinite sample spreads through both FFTs to the whole map, where no CFAR comparison
+// holds: without the check the frame reported zero detections and no error. Each value in one
+// sample of an otherwise good frame (two strong targets) is refused; the good frame still passes.
+TEST(NonFiniteSamples, AreRefusedNotReportedAsAnEmptyFrame) {
+  const ParallelCase c = parallel_case(1);
+  FrameProcessor proc(c.radar, c.opt);
+  std::vector<Detection> dets;
+  proc.process(c.frames[0], dets);
+  ASSERT_FALSE(dets.empty());
+  for (const float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+                          -std::numeric_limits<float>::infinity()}) {
+    FrameCube frame = c.frames[0];
+    frame.data()[frame.size() / 3] = cf32(bad, 0.0f);
+    try {
+      proc.process(frame, dets);
+      ADD_FAILURE() << bad << ": no exception, " << dets.size() << " detections";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("NaN or infinite"), std::string::npos) << e.what();
+    }
+  }
+  proc.process(c.frames[0], dets);  // the processor is still usable
+  EXPECT_FALSE(dets.empty());
 }
 
 // The real capture: one frame, 128 loops x 8 virtual channels (2 TX x 4 RX) x 128 samples, stored
