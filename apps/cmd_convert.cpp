@@ -3,12 +3,14 @@
 // configuration; a .bin OUTPUT is written in the configuration's own layout, a .npy output as the
 // canonical (frames, loops, slots, rx, samples) complex64. With --packets the input is a DCA1000
 // UDP packet recording (dca1000.hpp), reassembled first. Bad input: exit code 2, no output file.
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "drn/data/capture.hpp"
 #include "drn/data/dca1000.hpp"
@@ -55,6 +57,7 @@ void run_convert(const ConvertOptions& o) {
   if (std::filesystem::equivalent(o.input, out_path, ec)) {
     throw InputError("output '" + o.output + "' is the input file; write to another path");
   }
+  check_output_file(out_path, "OUTPUT", {o.radar});
 
   CaptureOptions capture;
   if (o.lanes != 0) capture.layout = o.lanes == 4 ? BinLayout::kComplex4Lane : BinLayout::kComplex2Lane;
@@ -96,11 +99,26 @@ void run_convert(const ConvertOptions& o) {
   }
 
   auto reader = open_capture(in_path, config, capture);
+  const std::size_t frames = reader->frame_count();
+  if (frames == 0) throw InputError("'" + o.input + "': the capture holds no frames; nothing to convert");
   auto writer = create_capture(out_path, config);  // the configuration's layout for .bin output
   FrameCube frame(reader->shape());
-  const std::size_t frames = reader->frame_count();
+  const bool to_words = out_format == CaptureFormat::kDca1000Bin;
+  std::size_t clipped = 0;
   for (std::size_t i = 0; i < frames; ++i) {
     reader->read_frame(i, frame);
+    // A float .npy can hold NaN or infinity, which no ADC produces: the .bin writer would store
+    // them as 0 or full scale and the .npy writer pass them on, a capture that looks valid. Values
+    // beyond the int16 words of a .bin are clipped by the writer: counted and reported below.
+    const float* v = reinterpret_cast<const float*>(frame.data());
+    for (std::size_t k = 0; k < 2 * frame.size(); ++k) {
+      if (!std::isfinite(v[k])) {
+        throw InputError("'" + o.input + "' frame " + std::to_string(i) + ": sample " + std::to_string(k / 2) + " has " +
+                         (k % 2 ? "Q" : "I") + " = " + std::to_string(v[k]) +
+                         "; expected finite ADC values (a capture holds no NaN or infinity)");
+      }
+      if (to_words) clipped += v[k] < -32768.5f || v[k] >= 32767.5f;
+    }
     writer->write_frame(frame);
   }
   writer->commit();
@@ -108,6 +126,9 @@ void run_convert(const ConvertOptions& o) {
   std::cout << "converted " << frames << " frames of " << s.loops << " loops x " << s.slots << " slots x " << s.rx
             << " rx x " << s.samples << " samples from " << o.input << " (" << format_name(in_format) << ") to "
             << o.output << " (" << format_name(out_format) << ")\n";
+  if (clipped != 0) {
+    std::cout << "clipped " << clipped << " values outside the int16 range [-32768, 32767] of the .bin words\n";
+  }
 }
 
 }  // namespace
@@ -136,6 +157,7 @@ void register_convert(CLI::App& app) {
   auto* packets = cmd->add_flag("--packets", o->packets,
                                 "input is a DCA1000 UDP packet recording: records [u32 seq][u48 byte count][payload]");
   cmd->add_option("--packet-bytes", o->packet_bytes, "payload bytes of a full packet (default: detected)")
+      ->check(integer_range(1, 65497))
       ->needs(packets);
   cmd->add_flag("--zero-fill-lost", o->zero_fill_lost, "zero-fill lost packets instead of failing")->needs(packets);
   cmd->callback([o] { run_convert(*o); });

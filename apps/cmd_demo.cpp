@@ -26,6 +26,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "demo_defaults.hpp"  // generated: kDefaultRadarCfg, kDefaultScene
 #include "drn/data/errors.hpp"
@@ -80,7 +81,7 @@ int run_self(const std::vector<std::string>& args) {
 
 void run_capture_demo(const DemoOptions& o) {
   const std::filesystem::path dir(o.out);
-  std::filesystem::create_directories(dir);
+  prepare_output_dir(dir, "--out");
   const auto radar = dir / "radar.cfg";
   const auto scene = dir / "scene.json";
   write_file(radar, kDefaultRadarCfg);
@@ -121,12 +122,14 @@ void run_network_demo(const DemoOptions& o) {
   mc.threads = o.threads;
   mc.progress = true;
   mc.traced_runs = 1;
+  StagedOutputs outputs(o.out, "--out");  // made (or refused) before the runs
+  const std::string summary_file = outputs.file("summary.json"), runs_file = outputs.file("runs.csv"),
+                    scene_file = outputs.file("scene.png");
   std::printf("demo: default scenario in signal mode, %d slots, %d run(s): every radar synthesizes its ADC frame "
               "(%s) every slot and the DSP chain measures\n",
               o.slots, o.runs, "160 samples x 255 loops x 3 TX x 4 RX");
   const sim::MonteCarloResult result = sim::run_monte_carlo(scenario, networks, mc);
   const std::filesystem::path dir(o.out);
-  std::filesystem::create_directories(dir);
   nlohmann::json summary;
   summary["mode"] = "signal";
   summary["runs"] = o.runs;
@@ -135,11 +138,12 @@ void run_network_demo(const DemoOptions& o) {
   for (const sim::NetworkSummary& s : result.summaries) summary["networks"].push_back(sim::to_json(s));
   summary["timing"] = {{"wall_time_s", result.wall_time_s}, {"threads", o.threads}};
   summary["scenario"] = sim::to_json(scenario);
-  sim::write_text_file((dir / "summary.json").string(), summary.dump(2) + "\n");
-  sim::write_runs_csv((dir / "runs.csv").string(), result);
+  sim::write_text_file(summary_file, summary.dump(2) + "\n");
+  sim::write_runs_csv(runs_file, result);
   std::vector<const sim::RunResult*> first;
   for (std::size_t n = 0; n < networks.size(); ++n) first.push_back(&result.runs[n][0]);
-  sim::write_scene_png((dir / "scene.png").string(), scenario, first);
+  sim::write_scene_png(scene_file, scenario, first);
+  outputs.commit();
   print_summaries(scenario, result);
   std::printf("demo: %.1f s; pictures: %s (top view: buildings, radars, UAV paths, true and estimated track, NLOS "
               "marked); numbers: %s\n",
@@ -152,12 +156,15 @@ void run_range_law_study(const DemoOptions& o) {
   const std::vector<double> rcs{0.1, 1.0, 10.0};
   const std::vector<double> rcs_sweep{0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0};
   const int frames = o.frames > 0 ? o.frames : 200;
+  StagedOutputs outputs(o.out, "--out");
+  const std::filesystem::path csv_file = outputs.file("signal_range_law.csv");
+  outputs.file("signal_range_law_range.png");  // written by write_range_law_outputs beside the CSV
+  outputs.file("signal_range_law_rcs.png");
   const auto t0 = std::chrono::steady_clock::now();
   const sim::RangeLawStudy s = sim::run_range_law_study(settings, ranges, rcs, 30.0, rcs_sweep, frames, o.seed);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const std::filesystem::path dir(o.out);
-  std::filesystem::create_directories(dir);
-  sim::write_range_law_outputs(s, (dir / "signal_range_law.csv").string(), (dir / "signal_range_law").string());
+  sim::write_range_law_outputs(s, csv_file.string(), (csv_file.parent_path() / "signal_range_law").string());
+  outputs.commit();
   std::printf("%8s %8s %7s %12s %12s %8s %8s\n", "range_m", "rcs_m2", "Pd", "rms_err_m", "law_m", "ratio", "Pd_law");
   for (const auto* list : {&s.versus_range, &s.versus_rcs})
     for (const sim::RangeLawPoint& p : *list)
@@ -176,7 +183,10 @@ void run_range_law_study(const DemoOptions& o) {
 
 void run_modes_study(const DemoOptions& o) {
   if (o.scenario.empty()) throw InputError("--study modes needs --scenario FILE.json (e.g. scenarios/signal_matched.json)");
+  require_input_file(o.scenario, "--scenario");
   sim::Scenario base = sim::load_scenario(o.scenario);
+  StagedOutputs outputs(o.out, "--out");
+  const std::string modes_file = outputs.file("signal_modes.json");
   const std::vector<sim::NetworkUnderTest> networks{{sim::NetworkKind::kDynamic, base.sensing}};
   sim::MonteCarloOptions mc;
   mc.runs = o.runs;
@@ -293,9 +303,8 @@ void run_modes_study(const DemoOptions& o) {
   out["median_ratio_bootstrap_95"] = {med_lo, med_hi};
   out["mean_ratio_bootstrap_95"] = {mean_lo, mean_hi};
   out["verdict_25_percent_band"] = {{"mean", mean_verdict}, {"median", median_verdict}};
-  const std::filesystem::path dir(o.out);
-  std::filesystem::create_directories(dir);
-  sim::write_text_file((dir / "signal_modes.json").string(), out.dump(2) + "\n");
+  sim::write_text_file(modes_file, out.dump(2) + "\n");
+  outputs.commit();
   std::printf("position RMSE: measurement %.3f +- %.3f m, signal %.3f +- %.3f m, ratio of means %.3f +- %.3f, "
               "paired bootstrap 95 %% [%.3f, %.3f] (vs the 25 %% band: %s); medians %.3f / %.3f m, ratio %.3f, "
               "bootstrap 95 %% [%.3f, %.3f] (%s); wrote %s/signal_modes.json\n",
@@ -304,6 +313,9 @@ void run_modes_study(const DemoOptions& o) {
 }
 
 void run_demo(const DemoOptions& o) {
+  // Options of another path would be ignored without a word: refused instead.
+  if (o.capture && !o.study.empty()) throw InputError("--capture and --study " + o.study + " exclude each other");
+  if (!o.scenario.empty() && o.study != "modes") throw InputError("--scenario is used only by --study modes");
   if (o.capture) return run_capture_demo(o);
   if (o.study == "range-law") return run_range_law_study(o);
   if (o.study == "modes") return run_modes_study(o);
@@ -327,7 +339,7 @@ void register_demo(CLI::App& app) {
   cmd->add_option("--slots", opts->slots, "Slots of the network demo")->check(CLI::Range(2, 100000))->capture_default_str();
   cmd->add_option("--runs", opts->runs, "Monte Carlo runs (network demo, --study modes)")
       ->check(CLI::Range(1, 100000))->capture_default_str();
-  cmd->add_option("--seed", opts->seed, "Seed")->capture_default_str();
+  cmd->add_option("--seed", opts->seed, "Seed")->check(non_negative_integer())->capture_default_str();
   cmd->add_option("--threads", opts->threads, "Worker threads")->check(CLI::Range(1, 256))->capture_default_str();
   cmd->callback([opts] { run_demo(*opts); });
 }

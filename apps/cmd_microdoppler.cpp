@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "drn/data/capture.hpp"
 #include "drn/data/errors.hpp"
@@ -55,11 +56,17 @@ RadarConfig radar_of(const CommonOptions& o) {
 CLI::Option* add_common(CLI::App* cmd, CommonOptions& o, bool with_snr, const std::string& seed_help) {
   cmd->add_option("--radar", o.radar, "radar profile (.cfg or .json; default: built-in configs/microdoppler_50khz.cfg)");
   cmd->add_option("--board", o.board, "antenna geometry preset");
-  CLI::Option* seed = cmd->add_option("--seed", o.seed, seed_help);
-  cmd->add_option("--threads", o.threads, "worker threads (result independent of it)")->check(CLI::PositiveNumber);
+  CLI::Option* seed = cmd->add_option("--seed", o.seed, seed_help)->check(non_negative_integer());
+  cmd->add_option("--threads", o.threads, "worker threads (result independent of it)")->check(integer_range(1, 256));
   if (with_snr) cmd->add_option("--snr-db", o.snr_db, "fixed dwell SNR (dB per range-compressed slow-time sample)");
   return seed;
 }
+
+// The dwell SNRs the generator is asked for (dB per range-compressed slow-time sample): NaN or
+// infinity otherwise reach it as an invalid amplitude ("scaled source: needs a factor >= 0"), and
+// beyond +-100 dB the float dwell is all clipping or all noise.
+constexpr double kSnrMinDb = -100.0, kSnrMaxDb = 100.0;
+void check_snr(double v, const std::string& option) { require_finite_in(v, kSnrMinDb, kSnrMaxDb, option, "dB"); }
 
 std::string fmt(const char* f, double a, double b = 0, double c = 0) {
   char buf[256];
@@ -101,9 +108,13 @@ struct SynthArgs {
 };
 
 void run_synth(const SynthArgs& a) {
+  check_snr(a.snr, "--snr-db");
   const RadarConfig radar = radar_of(a.common);
   const TargetClass cls = parse_class_name(a.target_class);
   capture_format_from_path(a.out);
+  check_output_file(a.out, "--out", {a.common.radar});
+  if (a.blades != 0 && cls != TargetClass::kDrone)
+    throw InputError("--blades applies to --class drone, not " + a.target_class);
   micro_doppler_geometry(radar);  // refuse profiles that cannot show micro-motion before writing
   DwellGenerator gen(radar);
   DwellOptions opt;
@@ -147,6 +158,7 @@ void run_train(TrainArgs a) {
   if (fs::path(a.out).has_parent_path() && !fs::is_directory(fs::path(a.out).parent_path())) {
     throw InputError("--out " + a.out + ": directory " + fs::path(a.out).parent_path().string() + " does not exist");
   }
+  check_output_file(a.out, "--out", {a.common.radar});
   StudySpec spec;
   spec.seed = a.common.seed;
   spec.dwells = a.common.dwells;
@@ -183,7 +195,19 @@ struct EvalArgs {
 
 void run_eval(EvalArgs a) {
   if (a.common.dwells == 0) a.common.dwells = 400;
+  if (a.common.snr_db) check_snr(*a.common.snr_db, "--snr-db");
+  if (!a.sweep_csv.empty()) {
+    check_snr(a.sweep_lo, "--snr-min");
+    check_snr(a.sweep_hi, "--snr-max");
+    require_finite_in(a.sweep_step, 1e-3, kSnrMaxDb - kSnrMinDb, "--snr-step", "dB");
+    if (a.sweep_hi < a.sweep_lo) throw InputError("--snr-max must be >= --snr-min");
+    if ((a.sweep_hi - a.sweep_lo) / a.sweep_step > 1000)
+      throw InputError("--snr-min/--snr-max/--snr-step: the sweep has more than 1000 points; expected a coarser step");
+    check_output_file(a.sweep_csv, "--snr-sweep", {a.model, a.common.radar});
+    if (!a.plot_png.empty()) check_output_file(a.plot_png, "--plot", {a.model, a.common.radar, a.sweep_csv});
+  }
   const RadarConfig radar = radar_of(a.common);
+  require_input_file(a.model, "--model");
   const MicroDopplerClassifier model = MicroDopplerClassifier::load(a.model);
   StudySpec spec;
   spec.seed = a.common.seed;
@@ -277,7 +301,14 @@ void run_rotor_study_cmd(RotorStudyArgs a) {
   spec.snr_lo_db = a.snr_lo;
   spec.snr_hi_db = a.snr_hi;
   spec.options.equal_rotor_rates = a.equal_rotors;
-  if (!spec.snr_db && !(a.snr_hi >= a.snr_lo)) throw InputError("--snr-max must be >= --snr-min");
+  if (spec.snr_db) {
+    check_snr(*spec.snr_db, "--snr-db");
+  } else {
+    check_snr(a.snr_lo, "--snr-min");
+    check_snr(a.snr_hi, "--snr-max");
+    if (!(a.snr_hi >= a.snr_lo)) throw InputError("--snr-max must be >= --snr-min");
+  }
+  if (!a.csv.empty()) check_output_file(a.csv, "--csv", {a.common.radar});
   const SlowTimeGeometry g = micro_doppler_geometry(radar);
   const std::vector<RotorTrial> trials = run_rotor_study(radar, spec);
   std::ostringstream csv;
@@ -342,6 +373,7 @@ struct ClassifyArgs {
 void run_classify(const ClassifyArgs& a) {
   const RadarConfig radar = load_radar(a.radar, a.board.empty() ? std::optional<std::string>{} : std::optional<std::string>{a.board});
   FeatureExtractor extractor(radar);  // refuses a profile that cannot show micro-motion
+  require_input_file(a.model, "--model");
   const MicroDopplerClassifier model = MicroDopplerClassifier::load(a.model);
   CaptureOptions copt;
   copt.reinterpret_unsigned = a.unsigned_words;
@@ -350,7 +382,8 @@ void run_classify(const ClassifyArgs& a) {
     throw InputError(a.input + ": frame " + std::to_string(a.frame) + " asked for, the capture holds " +
                      std::to_string(reader->frame_count()) + " frames");
   }
-  fs::create_directories(a.out);
+  prepare_output_dir(a.out, "--out");
+  check_output_file(fs::path(a.out) / "spectrogram.png", "--out");
   FrameCube cube;
   reader->read_frame(a.frame, cube);
   const auto t0 = std::chrono::steady_clock::now();
@@ -402,7 +435,7 @@ void register_microdoppler(CLI::App& app) {
   auto* train = md->add_subcommand("train", "Train the classifier on synthetic dwells (random parameters, SNR -5..25 dB)");
   add_common(train, ta->common, false, "study seed (default 1; dwell i uses seed hash(S, i))");
   train->add_option("--out", ta->out, "model file (.yml)")->required();
-  train->add_option("--dwells", ta->common.dwells, "number of dwells (default 2000)")->check(CLI::PositiveNumber);
+  train->add_option("--dwells", ta->common.dwells, "number of dwells (default 2000)")->check(integer_range(1, 10000000));
   train->add_option("--kind", ta->kind, "rtrees (default) or svm");
   train->callback([ta] { run_train(*ta); });
 
@@ -412,7 +445,7 @@ void register_microdoppler(CLI::App& app) {
   add_common(eval, ea->common, true, "study seed (default 1000; dwell i uses seed hash(S, i))");
   eval->add_option("--model", ea->model, "model file from drn microdoppler train")->required();
   eval->add_option("--dwells", ea->common.dwells, "number of dwells (default 400; per SNR with --snr-sweep)")
-      ->check(CLI::PositiveNumber);
+      ->check(integer_range(1, 10000000));
   eval->add_option("--snr-sweep", ea->sweep_csv, "accuracy versus SNR to this CSV (--snr-min..--snr-max step --snr-step)");
   eval->add_option("--snr-min", ea->sweep_lo, "sweep start (dB, default -5)");
   eval->add_option("--snr-max", ea->sweep_hi, "sweep end (dB, default 25)");
@@ -425,7 +458,7 @@ void register_microdoppler(CLI::App& app) {
                                                "(fraction within 5 % among those with resolved rotor lines)");
   ra->common.seed = 3000;
   add_common(rs, ra->common, true, "study seed (default 3000; drone i uses seed hash(S, i))");
-  rs->add_option("--dwells", ra->common.dwells, "number of drones (default 200)")->check(CLI::PositiveNumber);
+  rs->add_option("--dwells", ra->common.dwells, "number of drones (default 200)")->check(integer_range(1, 10000000));
   rs->add_option("--snr-min", ra->snr_lo, "SNR range start (dB, default 10)");
   rs->add_option("--snr-max", ra->snr_hi, "SNR range end (dB, default 25)");
   rs->add_flag("--equal-rotors", ra->equal_rotors, "all rotors of a drone at one rate (else within +-3 %)");
@@ -439,7 +472,8 @@ void register_microdoppler(CLI::App& app) {
   cl->add_option("--board", ca->board, "antenna geometry preset");
   cl->add_option("--model", ca->model, "model file from drn microdoppler train")->required();
   cl->add_option("--out", ca->out, "output directory (spectrogram.png)")->required();
-  cl->add_option("--frame", ca->frame, "frame of the capture to use as the dwell (default 0)");
+  cl->add_option("--frame", ca->frame, "frame of the capture to use as the dwell (default 0)")
+      ->check(non_negative_integer());
   cl->add_flag("--unsigned-words", ca->unsigned_words, ".npy holds unsigned 16-bit words: reinterpret as int16");
   cl->callback([ca] { run_classify(*ca); });
 }

@@ -222,7 +222,9 @@ void run_process(const ProcessArgs& a) {
   const auto t_start = Clock::now();
   if (!(a.pfa > 0.0 && a.pfa < 1.0)) throw InputError("--pfa " + std::to_string(a.pfa) + ": expected a probability in (0, 1)");
   if (a.threads < 0 || a.threads > 256) throw InputError("--threads " + std::to_string(a.threads) + ": expected 1..256 (0: one per hardware thread)");
-  if (a.max_detections < 1) throw InputError("--max-detections " + std::to_string(a.max_detections) + ": expected >= 1");
+  // Each of the 4 x threads result slots reserves max_detections detections up front.
+  if (a.max_detections < 1 || a.max_detections > 100000)
+    throw InputError("--max-detections " + std::to_string(a.max_detections) + ": expected 1..100000");
   if (a.range_pad < 1 || a.doppler_pad < 1) throw InputError("--range-pad/--doppler-pad: expected factors >= 1");
   if (a.fft_plan != "measure" && a.fft_plan != "estimate")
     throw InputError("--fft-plan '" + a.fft_plan + "': expected measure or estimate");
@@ -352,7 +354,11 @@ void run_process(const ProcessArgs& a) {
           reader->read_frame(i, cube);
         }
         const auto tp = Clock::now();
-        procs[w]->process(cube, dets);
+        try {
+          procs[w]->process(cube, dets);
+        } catch (const InputError& e) {
+          throw InputError(a.input + " frame " + std::to_string(i) + ": " + e.what());  // which frame
+        }
         processing_s[w] += std::chrono::duration<double>(Clock::now() - tp).count();
         reading_s[w] += std::chrono::duration<double>(tp - tr).count();
         if (i == 0 && a.plots) {

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "drn/data/errors.hpp"
 #include "drn/sim/monte_carlo.hpp"
@@ -45,7 +46,10 @@ constexpr PaperRow kPaper[] = {{sim::Sensing::kRanging, 15.12, 0.24, 3.94, 0.18}
 constexpr double kPaperSinglePos = 32.47, kPaperSingleVel = 0.32;
 
 sim::Scenario scenario_of(const ReproduceOptions& o) {
-  if (o.runs < 2) throw InputError("--runs " + std::to_string(o.runs) + ": expected at least 2");
+  if (o.runs < 2 || o.runs > 100000) throw InputError("--runs " + std::to_string(o.runs) + ": expected 2..100000");
+  if (o.threads < 0 || o.threads > 256)
+    throw InputError("--threads " + std::to_string(o.threads) + ": expected 1..256 (0: one per hardware thread)");
+  if (!o.scenario.empty()) require_input_file(o.scenario, "--scenario");
   sim::Scenario s = o.scenario.empty() ? sim::Scenario{} : sim::load_scenario(o.scenario);
   if (!o.mode.empty()) s.fidelity = sim::parse_fidelity(o.mode, "--mode");
   return s;
@@ -74,6 +78,10 @@ void run_table1(const ReproduceOptions& o) {
     networks.push_back({sim::NetworkKind::kDynamic, row.sensing});
   }
   networks.push_back({sim::NetworkKind::kSingle, scenario.single_radar.sensing});
+  // Output directory made (or refused) before the runs; files staged and moved in together.
+  StagedOutputs outputs(o.out, "--out");
+  const std::string csv_file = outputs.file("table1.csv"), md_file = outputs.file("table1.md"),
+                    json_file = outputs.file("table1_summary.json"), runs_file = outputs.file("table1_runs.csv");
   const sim::MonteCarloResult result = sim::run_monte_carlo(scenario, networks, mc_options(o));
 
   std::ostringstream csv, md;
@@ -134,17 +142,19 @@ void run_table1(const ReproduceOptions& o) {
   for (const sim::NetworkSummary& s : result.summaries) j["networks"].push_back(sim::to_json(s));
   j["scenario"] = sim::to_json(scenario);
 
-  std::filesystem::create_directories(o.out);
-  const std::filesystem::path dir(o.out);
-  sim::write_text_file((dir / "table1.csv").string(), csv.str());
-  sim::write_text_file((dir / "table1.md").string(), md.str());
-  sim::write_text_file((dir / "table1_summary.json").string(), j.dump(2) + "\n");
-  sim::write_runs_csv((dir / "table1_runs.csv").string(), result);
+  sim::write_text_file(csv_file, csv.str());
+  sim::write_text_file(md_file, md.str());
+  sim::write_text_file(json_file, j.dump(2) + "\n");
+  sim::write_runs_csv(runs_file, result);
+  outputs.commit();
   std::cout << md.str();
 }
 
 void run_fig4(const ReproduceOptions& o) {
   const sim::Scenario base = scenario_of(o);
+  StagedOutputs outputs(o.out, "--out");
+  const std::string csv_file = outputs.file("fig4.csv"), count_png = outputs.file("fig4_uav_count.png"),
+                    rcs_png = outputs.file("fig4_rcs.png");
   const std::vector<sim::Sensing> kinds{sim::Sensing::kRanging, sim::Sensing::kBearing};
   std::ostringstream csv;
   csv << "study,value,sensing,rmse_position_m,rmse_position_sem_m,rmse_velocity_mps,coverage\n";
@@ -178,15 +188,14 @@ void run_fig4(const ReproduceOptions& o) {
     sc.target.rcs_m2 = rcs;
     study("rcs_m2", rcs, sc, by_rcs);
   }
-  std::filesystem::create_directories(o.out);
-  const std::filesystem::path dir(o.out);
-  sim::write_text_file((dir / "fig4.csv").string(), csv.str());
-  sim::write_line_plot_png((dir / "fig4_uav_count.png").string(),
+  sim::write_text_file(csv_file, csv.str());
+  sim::write_line_plot_png(count_png,
                            "Dynamic network: position RMSE vs number of UAVs (" + std::to_string(o.runs) + " runs)",
                            "number of UAVs", "RMSE position (m)", counts, by_count, false);
-  sim::write_line_plot_png((dir / "fig4_rcs.png").string(),
+  sim::write_line_plot_png(rcs_png,
                            "Dynamic network: position RMSE vs target RCS (" + std::to_string(o.runs) + " runs)",
                            "RCS (m^2, log scale)", "RMSE position (m)", rcs_values, by_rcs, true);
+  outputs.commit();
   std::cout << csv.str();
 }
 
@@ -199,7 +208,7 @@ void register_reproduce(CLI::App& app) {
   cmd->add_option("what", o->what, "table1 or fig4")->required()->check(CLI::IsMember({"table1", "fig4"}));
   cmd->add_option("--runs", o->runs, "Monte Carlo runs per configuration (default 100)");
   cmd->add_option("--mode", o->mode, "measurement or signal; default: the scenario's \"mode\" (measurement)");
-  cmd->add_option("--seed", o->seed, "master seed");
+  cmd->add_option("--seed", o->seed, "master seed")->check(non_negative_integer());
   cmd->add_option("--scenario", o->scenario, "scenario JSON (default: the built-in default scenario, "
                                              "identical to scenarios/default.json)");
   cmd->add_option("--threads", o->threads, "worker threads (default: all cores)");

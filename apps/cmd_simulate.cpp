@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "drn/data/errors.hpp"
 #include "drn/sim/monte_carlo.hpp"
@@ -40,22 +41,30 @@ std::vector<sim::NetworkUnderTest> parse_networks(const std::string& list, sim::
   std::vector<sim::NetworkUnderTest> out;
   std::stringstream ss(list);
   std::string item;
-  while (std::getline(ss, item, ','))
-    out.push_back({sim::parse_network_kind(item, "--networks"), sensing});
+  while (std::getline(ss, item, ',')) {
+    const sim::NetworkKind kind = sim::parse_network_kind(item, "--networks");
+    for (const auto& n : out)
+      if (n.network == kind) throw InputError("--networks '" + list + "': network '" + item + "' is named twice");
+    out.push_back({kind, sensing});
+  }
   if (out.empty()) throw InputError("--networks '" + list + "': expected a list such as dynamic,fixed,single");
   return out;
 }
 
 void run_simulate(const SimulateOptions& o) {
   if (!o.write_default.empty()) {
+    check_output_file(o.write_default, "--write-default-scenario", {o.scenario});
     sim::write_text_file(o.write_default, sim::to_json(sim::Scenario{}).dump(2) + "\n");
     std::printf("wrote the built-in default scenario to %s\n", o.write_default.c_str());
     return;
   }
   if (o.scenario.empty()) throw InputError("--scenario FILE.json is required");
   if (o.out.empty()) throw InputError("--out DIR is required");
-  if (o.runs < 1) throw InputError("--runs " + std::to_string(o.runs) + ": expected at least 1");
+  if (o.runs < 1 || o.runs > 100000) throw InputError("--runs " + std::to_string(o.runs) + ": expected 1..100000");
   if (o.tracks < 0) throw InputError("--tracks " + std::to_string(o.tracks) + ": expected >= 0");
+  if (o.threads < 0 || o.threads > 256)
+    throw InputError("--threads " + std::to_string(o.threads) + ": expected 1..256 (0: one per hardware thread)");
+  require_input_file(o.scenario, "--scenario");
   sim::Scenario scenario = sim::load_scenario(o.scenario);
   if (!o.sensing.empty()) scenario.sensing = sim::parse_sensing(o.sensing, "--sensing");
   if (!o.mode.empty()) scenario.fidelity = sim::parse_fidelity(o.mode, "--mode");
@@ -66,11 +75,27 @@ void run_simulate(const SimulateOptions& o) {
   mc.seed = o.seed;
   mc.threads = o.threads;
   mc.progress = true;
-  mc.traced_runs = std::max(1, std::min(o.tracks, o.runs));
+  // Run 0 is always traced: scene.png draws its paths, even with --tracks 0 (no track CSVs).
+  const int track_csvs = std::min(o.tracks, o.runs);
+  mc.traced_runs = std::max(1, track_csvs);
+  // The output directory is made (or refused) before the runs; the files go to a staging
+  // directory inside it and are moved into place together at the end.
+  StagedOutputs outputs(o.out, "--out");
+  const std::string summary_file = outputs.file("summary.json"), runs_file = outputs.file("runs.csv"),
+                    scene_file = outputs.file("scene.png");
+  std::vector<std::vector<std::string>> track_files(networks.size());
+  for (std::size_t n = 0; n < networks.size(); ++n) {
+    for (int r = 0; r < track_csvs; ++r) {
+      char name[96];
+      std::snprintf(name, sizeof name, "%s_%s_run%04d.csv", sim::to_string(networks[n].network),
+                    sim::to_string(networks[n].network == sim::NetworkKind::kSingle ? scenario.single_radar.sensing
+                                                                                     : networks[n].sensing),
+                    r);
+      track_files[n].push_back(outputs.file(std::filesystem::path("tracks") / name));
+    }
+  }
   const sim::MonteCarloResult result = sim::run_monte_carlo(scenario, networks, mc);
 
-  std::filesystem::create_directories(o.out);
-  std::filesystem::create_directories(std::filesystem::path(o.out) / "tracks");
   nlohmann::json summary;
   summary["scenario_file"] = o.scenario;
   summary["mode"] = sim::to_string(scenario.fidelity);
@@ -84,22 +109,16 @@ void run_simulate(const SimulateOptions& o) {
   summary["timing"] = {{"wall_time_s", result.wall_time_s},
                        {"threads", o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency())}};
   summary["scenario"] = sim::to_json(scenario);
-  sim::write_text_file((std::filesystem::path(o.out) / "summary.json").string(), summary.dump(2) + "\n");
-  sim::write_runs_csv((std::filesystem::path(o.out) / "runs.csv").string(), result);
+  sim::write_text_file(summary_file, summary.dump(2) + "\n");
+  sim::write_runs_csv(runs_file, result);
   std::vector<const sim::RunResult*> first;
   for (std::size_t n = 0; n < networks.size(); ++n) {
-    for (int r = 0; r < mc.traced_runs; ++r) {
-      const sim::RunResult& run = result.runs[n][static_cast<std::size_t>(r)];
-      char name[96];
-      std::snprintf(name, sizeof name, "%s_%s_run%04d.csv", sim::to_string(networks[n].network),
-                    sim::to_string(networks[n].network == sim::NetworkKind::kSingle ? scenario.single_radar.sensing
-                                                                                     : networks[n].sensing),
-                    r);
-      sim::write_track_csv((std::filesystem::path(o.out) / "tracks" / name).string(), run);
-    }
+    for (int r = 0; r < track_csvs; ++r)
+      sim::write_track_csv(track_files[n][static_cast<std::size_t>(r)], result.runs[n][static_cast<std::size_t>(r)]);
     first.push_back(&result.runs[n][0]);
   }
-  sim::write_scene_png((std::filesystem::path(o.out) / "scene.png").string(), scenario, first);
+  sim::write_scene_png(scene_file, scenario, first);
+  outputs.commit();
 
   std::printf("%-8s %-16s %6s %16s %18s %8s %9s %8s %10s\n", "network", "sensing", "runs", "rmse_pos_m",
               "rmse_vel_mps", "NEES", "coverage", "NLOS", "ms/slot");
@@ -122,7 +141,8 @@ void register_simulate(CLI::App& app) {
   cmd->add_option("--scenario", o->scenario, "scenario JSON (see scenarios/default.json); required");
   cmd->add_option("--mode", o->mode, "measurement (the article's noise models) or signal (synthesized ADC frames through the DSP chain); default: the scenario's \"mode\"");
   cmd->add_option("--runs", o->runs, "Monte Carlo runs per network (default 20)");
-  cmd->add_option("--seed", o->seed, "master seed; run r uses a seed derived from (seed, r)");
+  cmd->add_option("--seed", o->seed, "master seed; run r uses a seed derived from (seed, r)")
+      ->check(non_negative_integer());
   cmd->add_option("--out", o->out, "output directory; required");
   cmd->add_option("--write-default-scenario", o->write_default,
                   "write the built-in default scenario (every parameter) to this file and exit");

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "drn/data/capture.hpp"
 #include "drn/data/errors.hpp"
@@ -69,6 +70,7 @@ void run_synth(const SynthOptions& o) {
   // Everything that can be wrong with the input is checked before any output is created.
   const std::filesystem::path out_path(o.out);
   capture_format_from_path(out_path);  // throws InputError unless .bin or .npy
+  require_input_file(o.scene, "--scene");
   const std::optional<std::string> board = o.board.empty() ? std::nullopt : std::optional<std::string>(o.board);
   RadarConfig config = load_radar(o.radar, board);
   const Scene scene = load_scene(o.scene);
@@ -81,14 +83,33 @@ void run_synth(const SynthOptions& o) {
   std::filesystem::path truth_path = out_path;
   truth_path.replace_extension(".truth.json");
   if (!o.truth.empty()) truth_path = o.truth;
-  std::error_code ec;
-  if (std::filesystem::exists(cfg_path, ec) && std::filesystem::equivalent(cfg_path, o.radar, ec)) {
-    throw InputError("--out '" + o.out + "' would overwrite the radar configuration '" + o.radar +
-                     "' with the written .cfg; choose another output name");
+  // The three outputs: each in an existing directory, none a directory, none an input (the written
+  // .cfg or truth would replace the radar file or the scene), and three distinct files (a --truth
+  // equal to --out or to the .cfg beside it would be overwritten by the other at commit).
+  check_output_file(out_path, "--out", {o.radar, o.scene});
+  check_output_file(cfg_path, "--out (the .cfg written beside it)", {o.radar, o.scene});
+  check_output_file(truth_path, o.truth.empty() ? "--out (the .truth.json written beside it)" : "--truth",
+                    {o.radar, o.scene});
+  const auto normal = [](const std::filesystem::path& p) { return std::filesystem::absolute(p).lexically_normal(); };
+  if (normal(truth_path) == normal(out_path) || normal(truth_path) == normal(cfg_path)) {
+    throw InputError("--truth '" + truth_path.string() + "' is the capture or the .cfg written beside it ('" +
+                     out_path.string() + "', '" + cfg_path.string() + "'); expected a separate file");
   }
-  const auto parent = out_path.parent_path();
-  if (!parent.empty() && !std::filesystem::is_directory(parent, ec)) {
-    throw InputError("--out '" + o.out + "': directory '" + parent.string() + "' does not exist");
+  // The capture's size is known now: refuse one that cannot fit on the file system rather than
+  // filling it (a typo of --frames 1000000 is ~3 TB for the default radar).
+  {
+    const double bytes_per_frame = static_cast<double>(config.num_loops()) * config.num_slots() * config.num_rx() *
+                                   config.num_samples() *
+                                   (capture_format_from_path(out_path) == CaptureFormat::kNpy ? 8.0 : 4.0);
+    const double need = bytes_per_frame * static_cast<double>(frames);
+    std::error_code ec;
+    const auto dir = out_path.parent_path().empty() ? std::filesystem::path(".") : out_path.parent_path();
+    const auto space = std::filesystem::space(dir, ec);
+    if (!ec && need > static_cast<double>(space.available)) {
+      throw InputError("--frames " + std::to_string(frames) + ": the capture needs " + std::to_string(need / 1e6) +
+                       " MB, the file system of '" + dir.string() + "' has " +
+                       std::to_string(static_cast<double>(space.available) / 1e6) + " MB free");
+    }
   }
 
   ChirpTrainSynthesizer synth(config);
@@ -167,8 +188,8 @@ void register_synth(CLI::App& app) {
   cmd->add_option("--scene", o->scene, "scene JSON (scenes/README.md), e.g. scenes/default.json")->required();
   cmd->add_option("--out", o->out, "output capture, .bin (DCA1000 layout of the .cfg) or .npy (complex64)")->required();
   cmd->add_option("--frames", o->frames, "number of frames (default: frameCfg numFrames, or 10 if that is 0)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", o->seed, "seed of the noise and Swerling draws (default 1)");
+      ->check(integer_range(1, 10000000));
+  cmd->add_option("--seed", o->seed, "seed of the noise and Swerling draws (default 1)")->check(non_negative_integer());
   cmd->add_option("--truth", o->truth, "truth file (default: OUTPUT_STEM.truth.json)");
   cmd->callback([o] { run_synth(*o); });
 }

@@ -1,6 +1,7 @@
 // drn: dynamic radar networks of UAVs, from raw FMCW beat signals. Thin over the libraries.
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
@@ -20,6 +21,11 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;  // usage errors are bad input
   } catch (const drn::InputError& e) {
+    std::cerr << "drn: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the commands did not check first (a file where a directory goes, a full or read-only
+    // file system): the user's environment, not a defect of drn.
     std::cerr << "drn: error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

@@ -1,0 +1,3 @@
+# tests of the drn command line (apps/): bad input refused with exit code 2 and no output left
+drn_add_test(test_apps_cli_bad_input SOURCES test_cli_bad_input.cpp LIBS drn::data)
+add_dependencies(test_apps_cli_bad_input drn)
