@@ -2,7 +2,11 @@
 
 #include "drn/sim/world.hpp"
 
+#include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 #include <numbers>
 #include <fstream>
 #include <set>
@@ -118,6 +122,10 @@ class ObjectReader {
   void integer(const std::string& key, int& v) {
     if (const json* x = find(key)) {
       if (!x->is_number_integer()) fail(key_path(key), *x, "an integer");
+      // get<int>() of a wider JSON integer wraps (2^32 + 6 would read as 6): refuse what int cannot hold.
+      const bool fits = x->is_number_unsigned() ? x->get<std::uint64_t>() <= static_cast<std::uint64_t>(INT_MAX)
+                                                : x->get<std::int64_t>() >= INT_MIN && x->get<std::int64_t>() <= INT_MAX;
+      if (!fits) fail(key_path(key), *x, "an integer in [" + std::to_string(INT_MIN) + ", " + std::to_string(INT_MAX) + "]");
       v = x->get<int>();
     }
   }
@@ -149,6 +157,8 @@ class ObjectReader {
     if (const json* x = find(key)) {
       if (!x->is_array() || x->size() != 2 || !(*x)[0].is_number() || !(*x)[1].is_number())
         fail(key_path(key), *x, "[east, north] (2 numbers)");
+      if (!std::isfinite((*x)[0].get<double>()) || !std::isfinite((*x)[1].get<double>()))
+        fail(key_path(key), *x, "2 finite numbers");
       v = {(*x)[0].get<double>(), (*x)[1].get<double>()};
     }
   }
@@ -170,12 +180,36 @@ class ObjectReader {
 
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
+// Index of the building whose interior holds p, or -1. Interior only, as World::line_of_sight blocks:
+// a radar on a roof or against a wall still sees out.
+int building_containing(const std::vector<Building>& buildings, const Eigen::Vector3d& p) {
+  for (std::size_t i = 0; i < buildings.size(); ++i)
+    if ((p.array() > buildings[i].min_m.array()).all() && (p.array() < buildings[i].max_m.array()).all())
+      return static_cast<int>(i);
+  return -1;
+}
+
+// Bounds on what allocates or loops, each with its reason (see validate()).
+// time.slots: one trace record per slot is kept for a whole run (about 5 kB with 64 nodes, so 0.5 GB
+// at the bound), and 1e5 slots of the default 1 s are 28 h, beyond any UAV's endurance.
+constexpr int kMaxSlots = 100000;
+// planner directions: N candidates on the sphere are sqrt(4 pi / N) rad apart: 2 deg at 1e4, finer
+// than one slot's move resolves; each one is scored per UAV per slot.
+constexpr int kMaxPlannerDirections = 10000;
+// Speeds: nothing in these scenes moves faster than sound (343 m/s); small UAVs fly below 50 m/s.
+constexpr double kMaxSpeedMps = 343.0;
+
 void require(bool ok, const std::string& source, const std::string& key, double value, const char* expected) {
   if (!ok) {
     std::ostringstream os;
     os << source << ": key '" << key << "' has value " << value << ", expected " << expected;
     throw InputError(os.str());
   }
+}
+
+// Counts print exactly (the double overload's 6 digits would show 2147483647 as 2.14748e+09).
+void require(bool ok, const std::string& source, const std::string& key, int value, const char* expected) {
+  if (!ok) throw InputError(source + ": key '" + key + "' has value " + std::to_string(value) + ", expected " + expected);
 }
 
 }  // namespace
@@ -204,6 +238,10 @@ Scenario scenario_from_json(const json& j, const std::string& source) {
     for (std::size_t i = 0; i < x->size(); ++i) {
       ObjectReader r((*x)[i], "buildings[" + std::to_string(i) + "]", source);
       Building b;
+      // A corner left out would silently keep the default corner: both are required.
+      for (const char* corner : {"min_m", "max_m"})
+        if ((*x)[i].find(corner) == (*x)[i].end())
+          r.fail(r.key_path(corner), (*x)[i], "a building with both min_m and max_m ([x, y, z] each)");
       r.vector3("min_m", b.min_m);
       r.vector3("max_m", b.max_m);
       r.finish();
@@ -340,6 +378,10 @@ Scenario scenario_from_json(const json& j, const std::string& source) {
 }
 
 Scenario load_scenario(const std::string& path) {
+  // An ifstream opens a directory, and reading it throws std::ios_base::failure: refuse it by name.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path + ": is a directory; expected a scenario file (JSON)");
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open the scenario file");
   json j;
@@ -353,37 +395,55 @@ Scenario load_scenario(const std::string& path) {
 
 void validate(const Scenario& s, const std::string& src) {
   require(s.time.slot_s > 0.0, src, "time.slot_s", s.time.slot_s, "> 0");
-  require(s.time.slots >= 2, src, "time.slots", s.time.slots, ">= 2");
+  require(s.time.slots >= 2 && s.time.slots <= kMaxSlots, src, "time.slots", s.time.slots,
+          "in 2..100000 (one trace record per slot; 1e5 slots of 1 s are 28 h, beyond any UAV endurance)");
   require(s.time.warmup_s >= 0.0 && s.time.warmup_s < s.time.slot_s * s.time.slots, src, "time.warmup_s",
           s.time.warmup_s, "in [0, slot_s * slots)");
   for (std::size_t i = 0; i < s.buildings.size(); ++i)
     for (int a = 0; a < 3; ++a)
-      require(s.buildings[i].min_m[a] <= s.buildings[i].max_m[a], src,
-              "buildings[" + std::to_string(i) + "].min_m", s.buildings[i].min_m[a], "<= max_m on every axis");
+      require(s.buildings[i].min_m[a] < s.buildings[i].max_m[a], src,
+              "buildings[" + std::to_string(i) + "].min_m", s.buildings[i].min_m[a],
+              "< max_m on every axis (a building of zero extent blocks nothing)");
   require(s.target.speed_mps >= 0.0, src, "target.speed_mps", s.target.speed_mps, ">= 0");
   require(s.target.heading_noise_rad_per_sqrt_s >= 0.0, src, "target.heading_noise_rad_per_sqrt_s",
           s.target.heading_noise_rad_per_sqrt_s, ">= 0");
   require(s.target.max_turn_rate_deg_per_s > 0.0, src, "target.max_turn_rate_deg_per_s",
           s.target.max_turn_rate_deg_per_s, "> 0");
-  require(s.target.look_ahead_m >= 0.0, src, "target.look_ahead_m", s.target.look_ahead_m, ">= 0");
-  require(s.target.rcs_m2 > 0.0, src, "target.rcs_m2", s.target.rcs_m2, "> 0");
+  require(s.target.rcs_m2 > 0.0 && s.target.rcs_m2 <= 1e4, src, "target.rcs_m2", s.target.rcs_m2,
+          "in (0, 1e4] (1e4 m^2 is a large ship; a flying target is far below)");
   for (int a = 0; a < 2; ++a) {
     require(s.target.bounds_min_m[a] < s.target.bounds_max_m[a], src, "target.bounds_min_m", s.target.bounds_min_m[a],
             "< bounds_max_m");
     require(s.target.start_m[a] >= s.target.bounds_min_m[a] && s.target.start_m[a] <= s.target.bounds_max_m[a], src,
             "target.start_m", s.target.start_m[a], "inside target.bounds_min_m .. bounds_max_m");
   }
+  // The avoidance search marches the look-ahead through the area: beyond the bounds' diagonal it sees
+  // nothing more, and a huge value makes the search run for ever.
+  const double bounds_diagonal_m = std::hypot(s.target.bounds_max_m[0] - s.target.bounds_min_m[0],
+                                              s.target.bounds_max_m[1] - s.target.bounds_min_m[1]);
+  {
+    std::ostringstream expected;
+    expected << "in [0, " << bounds_diagonal_m << "] (the diagonal of target.bounds_min_m .. bounds_max_m)";
+    require(s.target.look_ahead_m >= 0.0 && s.target.look_ahead_m <= bounds_diagonal_m, src, "target.look_ahead_m",
+            s.target.look_ahead_m, expected.str().c_str());
+  }
   require(s.target.building_clearance_m >= 0.0, src, "target.building_clearance_m", s.target.building_clearance_m, ">= 0");
   // The steering needs room for its turning circle at the start (world.hpp); said here, at load time.
   check_target_start(s.target, s.buildings, s.time.slot_s, src + ": target");
-  require(s.noise.range_sigma_ref_m > 0.0, src, "noise.range_sigma_ref_m", s.noise.range_sigma_ref_m, "> 0");
+  // Range limits of 1 m .. 100 km: below 1 m the target is inside the radar's blind zone (closer than
+  // the range resolution of any sensor here), above 100 km beyond a short-range radar's horizon.
+  require(s.noise.max_range_m >= 1.0 && s.noise.max_range_m <= 1e5, src, "noise.max_range_m", s.noise.max_range_m,
+          "in [1, 1e5] m (below 1 m the radar's blind zone, above 100 km beyond its horizon)");
+  require(s.noise.range_sigma_ref_m > 0.0 && s.noise.range_sigma_ref_m <= s.noise.max_range_m, src,
+          "noise.range_sigma_ref_m", s.noise.range_sigma_ref_m,
+          "in (0, noise.max_range_m] (an error larger than the radar's reach carries no information)");
   require(s.noise.reference_range_m > 0.0, src, "noise.reference_range_m", s.noise.reference_range_m, "> 0");
   require(s.noise.reference_rcs_m2 > 0.0, src, "noise.reference_rcs_m2", s.noise.reference_rcs_m2, "> 0");
   require(s.noise.bearing_sigma_deg > 0.0 && s.noise.bearing_sigma_deg < 90.0, src, "noise.bearing_sigma_deg",
           s.noise.bearing_sigma_deg, "in (0, 90)");
-  require(s.noise.radial_velocity_sigma_mps > 0.0, src, "noise.radial_velocity_sigma_mps",
-          s.noise.radial_velocity_sigma_mps, "> 0");
-  require(s.noise.max_range_m > 0.0, src, "noise.max_range_m", s.noise.max_range_m, "> 0");
+  require(s.noise.radial_velocity_sigma_mps > 0.0 && s.noise.radial_velocity_sigma_mps <= kMaxSpeedMps, src,
+          "noise.radial_velocity_sigma_mps", s.noise.radial_velocity_sigma_mps,
+          "in (0, 343] m/s (nothing here moves faster than sound, so a larger error carries no information)");
   require(s.noise.radial_velocity_reference_range_m >= 0.0, src, "noise.radial_velocity_reference_range_m",
           s.noise.radial_velocity_reference_range_m, ">= 0 (0: a constant Doppler error)");
   require(s.noise.radial_velocity_reference_rcs_m2 > 0.0, src, "noise.radial_velocity_reference_rcs_m2",
@@ -397,8 +457,11 @@ void validate(const Scenario& s, const std::string& src) {
           s.signal.max_detections, "in 1..256");
   require(s.uavs.count >= 1 && s.uavs.count <= 64, src, "uavs.count", s.uavs.count, "in 1..64");
   require(s.uavs.start_radius_m >= 0.0, src, "uavs.start_radius_m", s.uavs.start_radius_m, ">= 0");
-  require(s.uavs.max_speed_mps > 0.0, src, "uavs.max_speed_mps", s.uavs.max_speed_mps, "> 0");
+  require(s.uavs.max_speed_mps > 0.0 && s.uavs.max_speed_mps <= kMaxSpeedMps, src, "uavs.max_speed_mps",
+          s.uavs.max_speed_mps, "in (0, 343] m/s (the speed of sound; small UAVs fly below 50 m/s)");
   require(s.uavs.max_acceleration_mps2 > 0.0, src, "uavs.max_acceleration_mps2", s.uavs.max_acceleration_mps2, "> 0");
+  require(s.uavs.min_altitude_m >= 0.0, src, "uavs.min_altitude_m", s.uavs.min_altitude_m,
+          ">= 0 (the ground is at z = 0)");
   require(s.uavs.min_altitude_m < s.uavs.max_altitude_m, src, "uavs.min_altitude_m", s.uavs.min_altitude_m,
           "< uavs.max_altitude_m");
   require(s.uavs.min_separation_m >= 0.0, src, "uavs.min_separation_m", s.uavs.min_separation_m, ">= 0");
@@ -406,18 +469,40 @@ void validate(const Scenario& s, const std::string& src) {
   require(s.uavs.building_clearance_m >= 0.0, src, "uavs.building_clearance_m", s.uavs.building_clearance_m, ">= 0");
   require(!s.fixed_radars.empty() && s.fixed_radars.size() <= 64, src, "fixed_radars (count)",
           static_cast<double>(s.fixed_radars.size()), "1..64 radars");
-  require(s.network.radio_range_m > 0.0, src, "network.radio_range_m", s.network.radio_range_m, "> 0");
-  require(s.network.hop_limit >= 1, src, "network.hop_limit", s.network.hop_limit, ">= 1");
-  require(s.network.slots_per_hop >= 1, src, "network.slots_per_hop", s.network.slots_per_hop, ">= 1");
+  // A radar inside a building is always out of sight of the target (line of sight stops at walls).
+  const auto require_outside = [&](const std::string& key, const Eigen::Vector3d& p) {
+    const int b = building_containing(s.buildings, p);
+    if (b >= 0)
+      throw InputError(src + ": key '" + key + "' has value " + vec(p).dump() + ", expected a point outside every building (it is inside buildings[" +
+                       std::to_string(b) + "], where the radar sees nothing)");
+  };
+  for (std::size_t i = 0; i < s.fixed_radars.size(); ++i)
+    require_outside("fixed_radars[" + std::to_string(i) + "].position_m", s.fixed_radars[i].position_m);
+  require_outside("single_radar.position_m", s.single_radar.position_m);
+  require(s.network.radio_range_m >= 1.0, src, "network.radio_range_m", s.network.radio_range_m,
+          ">= 1 m (below 1 m, closer than two airframes can fly, no link ever forms)");
+  // The nodes of the largest network this scenario builds (the dynamic one has uavs.count, the fixed
+  // one fixed_radars.size()); a shortest path visits each node once, so more hops change nothing.
+  const int max_nodes = std::max(s.uavs.count, static_cast<int>(s.fixed_radars.size()));
+  require(s.network.hop_limit >= 1 && s.network.hop_limit <= max_nodes, src, "network.hop_limit", s.network.hop_limit,
+          ("in 1.." + std::to_string(max_nodes) + " (the number of nodes: a path never has more hops)").c_str());
+  require(s.network.slots_per_hop >= 1 && s.network.slots_per_hop <= s.time.slots, src, "network.slots_per_hop",
+          s.network.slots_per_hop, "in 1..time.slots (a message slower than the run never arrives)");
   require(s.network.packet_loss_probability >= 0.0 && s.network.packet_loss_probability <= 1.0, src,
           "network.packet_loss_probability", s.network.packet_loss_probability, "in [0, 1]");
-  for (std::size_t i = 0; i < s.network.failures.size(); ++i)
-    require(s.network.failures[i].node >= 0, src, "network.failures[" + std::to_string(i) + "].node",
-            s.network.failures[i].node, ">= 0");
+  for (std::size_t i = 0; i < s.network.failures.size(); ++i) {
+    const std::string k = "network.failures[" + std::to_string(i) + "]";
+    require(s.network.failures[i].node >= 0 && s.network.failures[i].node < max_nodes, src, k + ".node",
+            s.network.failures[i].node,
+            ("in 0.." + std::to_string(max_nodes - 1) + " (a node of the network; max of uavs.count and fixed_radars)").c_str());
+    require(s.network.failures[i].time_s >= 0.0 && s.network.failures[i].time_s < s.time.slot_s * s.time.slots, src,
+            k + ".time_s", s.network.failures[i].time_s, "in [0, slot_s * slots) (within the run)");
+  }
   if (s.tracker.filter != "ekf" && s.tracker.filter != "ukf")
     throw InputError(src + ": key 'tracker.filter' has value \"" + s.tracker.filter + "\", expected \"ekf\" or \"ukf\"");
-  require(s.tracker.motion_noise_m2_per_s3 > 0.0, src, "tracker.motion_noise_m2_per_s3",
-          s.tracker.motion_noise_m2_per_s3, "> 0");
+  require(s.tracker.motion_noise_m2_per_s3 > 0.0 && s.tracker.motion_noise_m2_per_s3 <= 1e4, src,
+          "tracker.motion_noise_m2_per_s3", s.tracker.motion_noise_m2_per_s3,
+          "in (0, 1e4] (sqrt(1e4 m^2/s^3 * 1 s) = 100 m/s per second, 10 g, beyond any tracked target)");
   if (!std::isnan(s.tracker.vertical_motion_noise_m2_per_s3))
     require(s.tracker.vertical_motion_noise_m2_per_s3 >= 0.0, src, "tracker.vertical_motion_noise_m2_per_s3",
             s.tracker.vertical_motion_noise_m2_per_s3, ">= 0 (or absent: the same as motion_noise_m2_per_s3)");
@@ -436,15 +521,24 @@ void validate(const Scenario& s, const std::string& src) {
   require(s.tracker.cue_position_sigma_m > 0.0, src, "tracker.cue_position_sigma_m", s.tracker.cue_position_sigma_m, "> 0");
   require(s.tracker.altitude_band_m[0] < s.tracker.altitude_band_m[1], src, "tracker.altitude_band_m",
           s.tracker.altitude_band_m[0], "[low, high] with low < high");
-  require(s.tracker.lost_after_s > 0.0, src, "tracker.lost_after_s", s.tracker.lost_after_s, "> 0");
+  require(s.tracker.altitude_band_m[0] >= -1000.0 && s.tracker.altitude_band_m[1] <= 10000.0, src,
+          "tracker.altitude_band_m", s.tracker.altitude_band_m[0] < -1000.0 ? s.tracker.altitude_band_m[0] : s.tracker.altitude_band_m[1],
+          "within [-1000, 10000] m (below any land, above any drone's ceiling)");
+  require(s.tracker.lost_after_s >= s.time.slot_s, src, "tracker.lost_after_s", s.tracker.lost_after_s,
+          ">= time.slot_s (a track cannot miss an update in less than one slot)");
   require(s.tracker.init_speed_sigma_mps > 0.0, src, "tracker.init_speed_sigma_mps", s.tracker.init_speed_sigma_mps, "> 0");
   if (s.planner.criterion != "D" && s.planner.criterion != "A" && s.planner.criterion != "E")
     throw InputError(src + ": key 'planner.criterion' has value \"" + s.planner.criterion + "\", expected \"D\", \"A\" or \"E\"");
   if (s.planner.information != "state" && s.planner.information != "position")
     throw InputError(src + ": key 'planner.information' has value \"" + s.planner.information +
                      "\", expected \"state\" or \"position\"");
-  require(s.planner.sphere_directions >= 0, src, "planner.sphere_directions", s.planner.sphere_directions, ">= 0");
-  require(s.planner.ring_directions >= 0, src, "planner.ring_directions", s.planner.ring_directions, ">= 0");
+  require(s.planner.sphere_directions >= 0 && s.planner.sphere_directions <= kMaxPlannerDirections, src,
+          "planner.sphere_directions", s.planner.sphere_directions,
+          "in 0..10000 (1e4 directions are 2 deg apart, finer than a slot's move resolves)");
+  require(s.planner.ring_directions >= 0 && s.planner.ring_directions <= kMaxPlannerDirections, src,
+          "planner.ring_directions", s.planner.ring_directions, "in 0..10000 (as sphere_directions)");
+  require(s.planner.sphere_directions + s.planner.ring_directions >= 1, src, "planner.sphere_directions",
+          s.planner.sphere_directions, "sphere_directions + ring_directions >= 1 (the planner needs a candidate direction)");
   require(s.planner.refine_max_evaluations >= 0, src, "planner.refine_max_evaluations",
           s.planner.refine_max_evaluations, ">= 0");
 }

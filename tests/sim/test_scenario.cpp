@@ -1,7 +1,11 @@
 // Scenario files: scenarios/default.json holds exactly the built-in defaults (the one place where every
 // parameter is set), and bad files are refused with errors that name the key and the value.
+#include <cstdint>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -134,6 +138,109 @@ TEST(Scenario, BadInputNamesKeyAndValue) {
   EXPECT_NE(error_of(j).find("imm_ct"), std::string::npos) << error_of(j);
 
   EXPECT_THROW(load_scenario("does/not/exist.json"), InputError);
+}
+
+// Each bad value is refused at load, and the message names the file, the key and the value (and says
+// what was expected). Every row was accepted (or crashed, hung, or failed only at run time without the
+// file) before the checks of validate() / ObjectReader it exercises.
+TEST(Scenario, BadInputTableNamesFileKeyAndValue) {
+  using nlohmann::json;
+  using Edit = std::function<void(json&)>;
+  const auto set = [](const char* pointer, json value) -> Edit {
+    return [=](json& j) { j[json::json_pointer(pointer)] = value; };
+  };
+  struct Row {
+    const char* what;
+    Edit edit;
+    std::vector<std::string> said;  // substrings the message must hold (besides the file name)
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<Row> rows = {
+      // (1) integers that int cannot hold (they used to wrap: 2^32 + 6 read as 6).
+      {"uavs.count 2^32+6", set("/uavs/count", 4294967302LL), {"uavs.count", "4294967302", "2147483647"}},
+      {"time.slots 2^32+6", set("/time/slots", 4294967302LL), {"time.slots", "4294967302"}},
+      {"time.slots 2^64-1", set("/time/slots", std::uint64_t(18446744073709551615ULL)), {"time.slots", "18446744073709551615"}},
+      {"time.slots -2^32+6", set("/time/slots", -4294967290LL), {"time.slots", "-4294967290"}},
+      // (2) bounds on what allocates or loops.
+      {"time.slots 2^31-1", set("/time/slots", 2147483647), {"time.slots", "2147483647", "100000"}},
+      {"network.hop_limit 1e6", set("/network/hop_limit", 1000000), {"network.hop_limit", "1000000", "number of nodes"}},
+      {"network.slots_per_hop 1e6", set("/network/slots_per_hop", 1000000), {"network.slots_per_hop", "1000000", "time.slots"}},
+      {"planner.sphere_directions 1e8", set("/planner/sphere_directions", 100000000), {"planner.sphere_directions", "100000000", "10000"}},
+      {"planner.ring_directions 1e8", set("/planner/ring_directions", 100000000), {"planner.ring_directions", "100000000"}},
+      {"planner both 0",
+       [](json& j) {
+         j["planner"]["sphere_directions"] = 0;
+         j["planner"]["ring_directions"] = 0;
+       },
+       {"planner.sphere_directions", "ring_directions >= 1"}},
+      {"target.look_ahead_m 1e9", set("/target/look_ahead_m", 1e9), {"target.look_ahead_m", "1e+09", "diagonal"}},
+      // (already refused before; kept so the table holds every count bound)
+      {"uavs.count 65", set("/uavs/count", 65), {"uavs.count", "65", "1..64"}},
+      // (3) buildings, radars inside them, failures.
+      {"building without max_m", [](json& j) { j["buildings"][0].erase("max_m"); }, {"buildings[0].max_m", "both min_m and max_m"}},
+      {"building without min_m", [](json& j) { j["buildings"][1].erase("min_m"); }, {"buildings[1].min_m", "both min_m and max_m"}},
+      {"building of zero height", [](json& j) { j["buildings"][0]["max_m"][2] = j["buildings"][0]["min_m"][2]; },
+       {"buildings[0].min_m", "< max_m"}},
+      {"fixed radar inside a building", set("/fixed_radars/2/position_m", json::array({-60.0, -60.0, 5.0})),
+       {"fixed_radars[2].position_m", "-60", "buildings[0]"}},
+      {"single radar inside a building", set("/single_radar/position_m", json::array({60.0, 60.0, 5.0})),
+       {"single_radar.position_m", "buildings[7]"}},
+      {"failure of node 1000", set("/network/failures", json::array({{{"node", 1000}, {"time_s", 10.0}}})),
+       {"network.failures[0].node", "1000", "0..5"}},
+      {"failure at -5 s", set("/network/failures", json::array({{{"node", 0}, {"time_s", -5.0}}})),
+       {"network.failures[0].time_s", "-5"}},
+      {"failure after the run", set("/network/failures", json::array({{{"node", 0}, {"time_s", 1e6}}})),
+       {"network.failures[0].time_s", "1e+06"}},
+      // (4) finite pairs and physical ranges.
+      {"altitude band with inf", set("/tracker/altitude_band_m", json::array({0.0, inf})),
+       {"tracker.altitude_band_m", "2 finite numbers"}},
+      {"bounds with inf", set("/target/bounds_min_m", json::array({-inf, -70.0})), {"target.bounds_min_m", "finite"}},
+      {"altitude band 1e308", set("/tracker/altitude_band_m", json::array({1e308, 1.7e308})),
+       {"tracker.altitude_band_m", "1.7e+308", "10000"}},
+      {"uavs.min_altitude_m -100", set("/uavs/min_altitude_m", -100.0), {"uavs.min_altitude_m", "-100", "ground"}},
+      {"target.rcs_m2 1e300", set("/target/rcs_m2", 1e300), {"target.rcs_m2", "1e+300", "1e4"}},
+      {"noise.range_sigma_ref_m 1e300", set("/noise/range_sigma_ref_m", 1e300), {"noise.range_sigma_ref_m", "1e+300"}},
+      {"noise.radial_velocity_sigma_mps 1e300", set("/noise/radial_velocity_sigma_mps", 1e300),
+       {"noise.radial_velocity_sigma_mps", "1e+300", "343"}},
+      {"tracker.motion_noise 1e300", set("/tracker/motion_noise_m2_per_s3", 1e300), {"tracker.motion_noise_m2_per_s3", "1e+300"}},
+      {"uavs.max_speed_mps 1e300", set("/uavs/max_speed_mps", 1e300), {"uavs.max_speed_mps", "1e+300", "343"}},
+      {"network.radio_range_m 1e-9", set("/network/radio_range_m", 1e-9), {"network.radio_range_m", "1e-09", ">= 1"}},
+      {"noise.max_range_m 1e-9", set("/noise/max_range_m", 1e-9), {"noise.max_range_m", "1e-09", "[1, 1e5]"}},
+      {"tracker.lost_after_s 1e-300", set("/tracker/lost_after_s", 1e-300), {"tracker.lost_after_s", "1e-300", "slot_s"}},
+  };
+  for (const Row& row : rows) {
+    json j = to_json(Scenario{});
+    row.edit(j);
+    const std::string e = error_of(j);
+    if (e.empty()) {
+      ADD_FAILURE() << row.what << ": accepted";
+      continue;
+    }
+    EXPECT_NE(e.find("test.json"), std::string::npos) << row.what << ": " << e;
+    for (const std::string& part : row.said) EXPECT_NE(e.find(part), std::string::npos) << row.what << ": " << e;
+  }
+  // The limits themselves are accepted (the bounds are inclusive where stated).
+  json j = to_json(Scenario{});
+  j["time"]["slots"] = 100000;
+  j["network"]["hop_limit"] = 6;
+  j["network"]["slots_per_hop"] = 100000;
+  j["planner"]["sphere_directions"] = 10000;
+  j["planner"]["ring_directions"] = 0;
+  j["uavs"]["min_altitude_m"] = 0.0;
+  j["single_radar"]["position_m"] = {-60.0, -60.0, 16.0};  // on the roof of buildings[0]: sees out
+  EXPECT_NO_THROW(scenario_from_json(j, "test.json")) << error_of(j);
+}
+
+// A directory given as the scenario is refused by name (it used to throw std::ios_base::failure).
+TEST(Scenario, DirectoryIsRefusedByName) {
+  const std::string dir = std::string(DRN_SOURCE_DIR) + "/scenarios";
+  try {
+    load_scenario(dir);
+    FAIL() << "a directory was loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
 }
 
 // Every scenario file of the repository loads (the dense city's 20 m streets need its own turn rate).
