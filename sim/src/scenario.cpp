@@ -467,6 +467,54 @@ void validate(const Scenario& s, const std::string& src) {
   require(s.uavs.min_separation_m >= 0.0, src, "uavs.min_separation_m", s.uavs.min_separation_m, ">= 0");
   require(s.uavs.safety_distance_m >= 0.0, src, "uavs.safety_distance_m", s.uavs.safety_distance_m, ">= 0");
   require(s.uavs.building_clearance_m >= 0.0, src, "uavs.building_clearance_m", s.uavs.building_clearance_m, ">= 0");
+  // The UAV starts are drawn at run time (uav_start_positions in simulation.cpp, 10000 tries per UAV),
+  // whose failure cannot name the file: the start sets that certainly or almost surely fail are refused
+  // here. (1) The fraction f of the start ball inside the altitude band: a try lands in the ball with
+  // probability pi/6 = 0.52 and then in the band with f, so a UAV fails with (1 - 0.52 f)^10000 ~
+  // exp(-5236 f), 0.5 % at f = 1e-3: below that, placement is a lottery.
+  {
+    const UavSettings& u = s.uavs;
+    const double r = u.start_radius_m;
+    double band_fraction = 0.0;
+    if (r == 0.0) {
+      band_fraction = u.start_centre_m.z() >= u.min_altitude_m && u.start_centre_m.z() <= u.max_altitude_m ? 1.0 : 0.0;
+    } else {
+      // Volume of the ball below height t above its centre (a cap of height h = r + t), over the ball's.
+      const auto below = [r](double t) {
+        const double h = std::clamp(t, -r, r) + r;
+        return h * h * (3.0 * r - h) / (4.0 * r * r * r);
+      };
+      band_fraction = below(u.max_altitude_m - u.start_centre_m.z()) - below(u.min_altitude_m - u.start_centre_m.z());
+    }
+    if (!(band_fraction >= 1e-3)) {
+      std::ostringstream os;
+      os << src << ": key 'uavs.start_radius_m' has value " << r << " with uavs.start_centre_m " << vec(u.start_centre_m).dump()
+         << ", expected a start sphere with at least 1e-3 of its volume inside uavs.min_altitude_m .. max_altitude_m ("
+         << u.min_altitude_m << " .. " << u.max_altitude_m << " m; it has " << band_fraction
+         << "), or the UAVs cannot be placed";
+      throw InputError(os.str());
+    }
+    // (2) Two UAVs in a ball of radius r are at most 2 r apart.
+    if (u.count >= 2 && u.min_separation_m > 2.0 * r) {
+      std::ostringstream os;
+      os << src << ": key 'uavs.min_separation_m' has value " << u.min_separation_m << ", expected <= 2 * uavs.start_radius_m ("
+         << 2.0 * r << " m) for " << u.count << " UAVs: two points of the start sphere are at most that far apart";
+      throw InputError(os.str());
+    }
+    // (3) A start ball wholly inside one building's box grown by the clearance (as World::blocked_point) is all blocked.
+    for (std::size_t i = 0; i < s.buildings.size(); ++i) {
+      const Building& b = s.buildings[i];
+      const Eigen::Vector3d c = u.start_centre_m;
+      if ((c.array() - r >= b.min_m.array() - u.building_clearance_m).all() &&
+          (c.array() + r <= b.max_m.array() + u.building_clearance_m).all()) {
+        std::ostringstream os;
+        os << src << ": key 'uavs.building_clearance_m' has value " << u.building_clearance_m
+           << ", expected a clearance that leaves part of the start sphere free: within it the whole sphere (uavs.start_centre_m, "
+              "start_radius_m) is too close to buildings[" << i << "]";
+        throw InputError(os.str());
+      }
+    }
+  }
   require(!s.fixed_radars.empty() && s.fixed_radars.size() <= 64, src, "fixed_radars (count)",
           static_cast<double>(s.fixed_radars.size()), "1..64 radars");
   // A radar inside a building is always out of sight of the target (line of sight stops at walls).

@@ -191,6 +191,13 @@ TEST(Scenario, BadInputTableNamesFileKeyAndValue) {
        {"network.failures[0].time_s", "-5"}},
       {"failure after the run", set("/network/failures", json::array({{{"node", 0}, {"time_s", 1e6}}})),
        {"network.failures[0].time_s", "1e+06"}},
+      // (5) UAV start sets that cannot be placed: refused at load with the file (the run-time placement
+      // error of simulation.cpp does not know it).
+      {"uavs.start_radius_m 1e9", set("/uavs/start_radius_m", 1e9), {"uavs.start_radius_m", "1e+09", "1e-3"}},
+      {"start sphere above the band", set("/uavs/start_centre_m", json::array({15.0, -30.0, 200.0})),
+       {"uavs.start_radius_m", "200", "35 .. 60"}},
+      {"uavs.min_separation_m 1e6", set("/uavs/min_separation_m", 1e6), {"uavs.min_separation_m", "1e+06", "60 m"}},
+      {"uavs.building_clearance_m 1e6", set("/uavs/building_clearance_m", 1e6), {"uavs.building_clearance_m", "1e+06", "buildings[0]"}},
       // (4) finite pairs and physical ranges.
       {"altitude band with inf", set("/tracker/altitude_band_m", json::array({0.0, inf})),
        {"tracker.altitude_band_m", "2 finite numbers"}},
