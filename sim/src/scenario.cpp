@@ -448,6 +448,20 @@ void validate(const Scenario& s, const std::string& src) {
           s.noise.radial_velocity_reference_range_m, ">= 0 (0: a constant Doppler error)");
   require(s.noise.radial_velocity_reference_rcs_m2 > 0.0, src, "noise.radial_velocity_reference_rcs_m2",
           s.noise.radial_velocity_reference_rcs_m2, "> 0");
+  // The radar file is read only in signal mode, but a bad path is refused in every mode (otherwise a
+  // measurement-mode file would hide it until someone switches the mode). Relative paths are taken from
+  // the working directory, as signal_radar_config() opens them.
+  if (!s.signal.radar.empty()) {
+    std::error_code ec;
+    const std::filesystem::file_status st = std::filesystem::status(s.signal.radar, ec);
+    const char* problem = !std::filesystem::exists(st)      ? "it does not exist"
+                          : std::filesystem::is_directory(st) ? "it is a directory"
+                          : !std::filesystem::is_regular_file(st) ? "it is not a regular file"
+                                                                  : nullptr;
+    if (problem)
+      throw InputError(src + ": key 'signal.radar' has value \"" + s.signal.radar +
+                       "\", expected a radar configuration file or \"\" for the built-in radar (" + problem + ")");
+  }
   require(s.signal.fov_azimuth_deg > 0.0 && s.signal.fov_azimuth_deg <= 90.0, src, "signal.fov_azimuth_deg",
           s.signal.fov_azimuth_deg, "in (0, 90]");
   require(s.signal.fov_elevation_deg > 0.0 && s.signal.fov_elevation_deg <= 90.0, src, "signal.fov_elevation_deg",

@@ -198,6 +198,9 @@ TEST(Scenario, BadInputTableNamesFileKeyAndValue) {
        {"uavs.start_radius_m", "200", "35 .. 60"}},
       {"uavs.min_separation_m 1e6", set("/uavs/min_separation_m", 1e6), {"uavs.min_separation_m", "1e+06", "60 m"}},
       {"uavs.building_clearance_m 1e6", set("/uavs/building_clearance_m", 1e6), {"uavs.building_clearance_m", "1e+06", "buildings[0]"}},
+      // A bad signal-radar path is refused in measurement mode too (it used to pass until mode: signal).
+      {"signal.radar missing", set("/signal/radar", "/nonexistent.cfg"), {"signal.radar", "/nonexistent.cfg", "does not exist"}},
+      {"signal.radar a directory", set("/signal/radar", DRN_SOURCE_DIR), {"signal.radar", "is a directory"}},
       // (4) finite pairs and physical ranges.
       {"altitude band with inf", set("/tracker/altitude_band_m", json::array({0.0, inf})),
        {"tracker.altitude_band_m", "2 finite numbers"}},
@@ -235,6 +238,7 @@ TEST(Scenario, BadInputTableNamesFileKeyAndValue) {
   j["planner"]["ring_directions"] = 0;
   j["uavs"]["min_altitude_m"] = 0.0;
   j["single_radar"]["position_m"] = {-60.0, -60.0, 16.0};  // on the roof of buildings[0]: sees out
+  j["signal"]["radar"] = kDefault;  // a regular file: existence is what load checks (signal mode parses it)
   EXPECT_NO_THROW(scenario_from_json(j, "test.json")) << error_of(j);
 }
 
