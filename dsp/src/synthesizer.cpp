@@ -529,36 +529,30 @@ DRN_INLINE void add_tones_body(float* re, float* im, std::size_t padded, const T
         y1i[t][j] = x1i[t][j];
       }
     }
-    #pragma GCC unroll 16
-    for (std::size_t p = A + 2; p < NV; ++p) {
+    // One step of the three-term recurrence, either way: next = c cur - prev, then (prev, cur) =
+    // (cur, next). Forward the pair is (v_{p-1}, v_p); backward it is (v_{p+1}, v_p), the same rule.
+    auto advance = [&](F (&cur_r)[T][S], F (&cur_i)[T][S], F (&prev_r)[T][S], F (&prev_i)[T][S]) DRN_INLINE_LAMBDA {
       #pragma GCC unroll 16
       for (std::size_t t = 0; t < T; ++t) {
         #pragma GCC unroll 16
         for (std::size_t j = 0; j < S; ++j) {
-          const F nr = fma_v(cheb[t], x1r[t][j], -x0r[t][j]), ni = fma_v(cheb[t], x1i[t][j], -x0i[t][j]);
-          x0r[t][j] = x1r[t][j];
-          x0i[t][j] = x1i[t][j];
-          x1r[t][j] = nr;
-          x1i[t][j] = ni;
+          const F nr = fma_v(cheb[t], cur_r[t][j], -prev_r[t][j]), ni = fma_v(cheb[t], cur_i[t][j], -prev_i[t][j]);
+          prev_r[t][j] = cur_r[t][j];
+          prev_i[t][j] = cur_i[t][j];
+          cur_r[t][j] = nr;
+          cur_i[t][j] = ni;
         }
       }
+    };
+    #pragma GCC unroll 16
+    for (std::size_t p = A + 2; p < NV; ++p) {
+      advance(x1r, x1i, x0r, x0i);
       emit(b0, p, x1r, x1i);
     }
     #pragma GCC unroll 16
     for (std::size_t q = 0; q < A; ++q) {
-      const std::size_t p = A - 1 - q;
-      #pragma GCC unroll 16
-      for (std::size_t t = 0; t < T; ++t) {
-        #pragma GCC unroll 16
-        for (std::size_t j = 0; j < S; ++j) {
-          const F nr = fma_v(cheb[t], y0r[t][j], -y1r[t][j]), ni = fma_v(cheb[t], y0i[t][j], -y1i[t][j]);
-          y1r[t][j] = y0r[t][j];
-          y1i[t][j] = y0i[t][j];
-          y0r[t][j] = nr;
-          y0i[t][j] = ni;
-        }
-      }
-      emit(b0, p, y0r, y0i);
+      advance(y0r, y0i, y1r, y1i);
+      emit(b0, A - 1 - q, y0r, y0i);
     }
   };
   std::size_t b0 = 0;
