@@ -15,7 +15,9 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <memory>
 #include <numbers>
+#include <utility>
 #include <vector>
 
 #include "drn/dsp/synthesizer.hpp"
@@ -57,6 +59,14 @@ class TurningPhasePoints final : public ScattererSource {
  private:
   std::vector<Point> points_;
 };
+
+/// Adds one target made of `source` to the scene.
+void add_target(Scene& scene, std::shared_ptr<const ScattererSource> source, const char* name) {
+  Target target;
+  target.name = name;
+  target.source = std::move(source);
+  scene.targets.push_back(target);
+}
 
 std::vector<TurningPhasePoints::Point> make_points(std::size_t count, double omega_rad_per_s) {
   std::vector<TurningPhasePoints::Point> pts;
@@ -105,10 +115,7 @@ TEST(SynthBatched, EveryToneCountAndTurningPhasesFollowTheFormula) {
   for (std::size_t count = 1; count <= 9; ++count) {
     Scene scene = clean_scene();
     auto source = std::make_shared<TurningPhasePoints>(make_points(count, 2.0e3));
-    Target target;
-    target.name = "points";
-    target.source = source;
-    scene.targets.push_back(target);
+    add_target(scene, source, "points");
     FrameCube cube;
     synth.synthesize_frame(scene, 2, 1, cube);
     const double worst = worst_relative_error(config, *source, cube, loops, samples, 2 * config.frame.frame_period_s);
@@ -142,10 +149,7 @@ TEST(SynthBatched, RecurrenceStaysWithinItsBoundAtTheWorstBeatFrequencies) {
         Scene scene = clean_scene();
         auto source = std::make_shared<TurningPhasePoints>(std::vector<TurningPhasePoints::Point>{
             {Eigen::Vector3d(0, 0, range), Eigen::Vector3d::Zero(), 1.0, 0.3 + m, 0.0}});
-        Target target;
-        target.name = "point";
-        target.source = source;
-        scene.targets.push_back(target);
+        add_target(scene, source, "point");
         FrameCube cube;
         synth.synthesize_frame(scene, 0, 1, cube);
         const double e = worst_relative_error(config, *source, cube, 1, samples, 0.0);
@@ -175,10 +179,7 @@ TEST(SynthBatched, FarAntennaUsesTheExactAntennaPhasor) {
   Scene scene = clean_scene();
   auto source = std::make_shared<TurningPhasePoints>(std::vector<TurningPhasePoints::Point>{
       {30.0 * direction(0.5, 0.0), Eigen::Vector3d(0, 0, 2.0), 1.0, 0.3, 0.0}});
-  Target target;
-  target.name = "point";
-  target.source = source;
-  scene.targets.push_back(target);
+  add_target(scene, source, "point");
   FrameCube cube;
   synth.synthesize_frame(scene, 0, 1, cube);
   const double worst = worst_relative_error(config, *source, cube, loops, samples, 0.0);
@@ -199,10 +200,7 @@ TEST(SynthBatched, KernelSetsAgreeBitForBitWithManyTones) {
       for (bool phase_noise : {false, true}) {
         Scene scene;  // noise and quantisation on
         scene.options.phase_noise = phase_noise;
-        Target target;
-        target.name = "points";
-        target.source = std::make_shared<TurningPhasePoints>(make_points(7, 500.0));
-        scene.targets.push_back(target);
+        add_target(scene, std::make_shared<TurningPhasePoints>(make_points(7, 500.0)), "points");
         FrameCube a, b;
         fast.synthesize_frame(scene, 1, 5, a);
         portable.synthesize_frame(scene, 1, 5, b);
