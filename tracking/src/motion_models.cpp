@@ -22,6 +22,13 @@ StateMatrix axis_blocks(double a, double b, double c) {
   Q.bottomRightCorner<3, 3>() = c * I;
   return Q;
 }
+// Writes the vertical (z) axis's NCV blocks of PSD q_z into Q: the NCV model with its own vertical PSD
+// and the coordinated turn, whose vertical axis is NCV, share them.
+void set_vertical_ncv_noise(StateMatrix& Q, double q_z, double dt) {
+  Q(2, 2) = q_z * dt * dt * dt / 3.0;
+  Q(2, 5) = Q(5, 2) = q_z * dt * dt / 2.0;
+  Q(5, 5) = q_z * dt;
+}
 void require_noise(double v, const char* what) {
   if (!(v >= 0.0) || !std::isfinite(v))
     throw std::invalid_argument(std::string(what) + " must be finite and >= 0, got " + std::to_string(v));
@@ -45,9 +52,7 @@ StateMatrix NearlyConstantVelocityModel::transition(double dt) const { return co
 StateMatrix NearlyConstantVelocityModel::process_noise(double dt) const {
   StateMatrix Q = axis_blocks(q_ * dt * dt * dt / 3.0, q_ * dt * dt / 2.0, q_ * dt);
   if (q_z_ != q_) {  // same expressions as the horizontal axes (bit-identical when q_z == q)
-    Q(2, 2) = q_z_ * dt * dt * dt / 3.0;
-    Q(2, 5) = Q(5, 2) = q_z_ * dt * dt / 2.0;
-    Q(5, 5) = q_z_ * dt;
+    set_vertical_ncv_noise(Q, q_z_, dt);
   }
   return Q;
 }
@@ -118,9 +123,7 @@ StateMatrix CoordinatedTurnModel::process_noise(double dt) const {
   Q(1, 3) = -q_ * t.r_w;
   for (int i = 0; i < 2; ++i)
     for (int j = 3; j < 5; ++j) Q(j, i) = Q(i, j);
-  Q(2, 2) = q_z_ * dt * dt * dt / 3.0;
-  Q(2, 5) = Q(5, 2) = q_z_ * dt * dt / 2.0;
-  Q(5, 5) = q_z_ * dt;
+  set_vertical_ncv_noise(Q, q_z_, dt);
   return Q;
 }
 std::unique_ptr<MotionModel> CoordinatedTurnModel::clone() const { return std::make_unique<CoordinatedTurnModel>(*this); }
