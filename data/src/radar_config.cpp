@@ -23,7 +23,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <initializer_list>
 #include <map>
+#include <string>
+#include <string_view>
 
 #include "drn/data/errors.hpp"
 #include "radar_config_internal.hpp"
@@ -105,12 +108,27 @@ std::string num(double v) {
   return buf;
 }
 
+// Strings here are built by append, not as "literal" + std::string: GCC 12 inlines that operator+
+// (an insert at the front of the temporary) into a memcpy it cannot bound and warns -Wrestrict of
+// 2^63-byte overlaps in Release builds (a false positive, GCC bug 105651).
 std::string mask_antennas(std::uint32_t mask, const char* prefix) {
   std::string out;
   for (int b = 0; b < 32; ++b) {
-    if (mask & (1u << b)) out += (out.empty() ? "" : "+") + std::string(prefix) + std::to_string(b);
+    if ((mask & (1u << b)) == 0) continue;
+    if (!out.empty()) out += '+';
+    out.append(prefix).append(std::to_string(b));
   }
   return out.empty() ? "none" : out;
+}
+
+/// The pieces one after the other (see mask_antennas for why not operator+).
+std::string concat(std::initializer_list<std::string_view> pieces) {
+  std::size_t size = 0;
+  for (std::string_view p : pieces) size += p.size();
+  std::string out;
+  out.reserve(size);
+  for (std::string_view p : pieces) out.append(p);
+  return out;
 }
 
 class Checker {
@@ -468,17 +486,18 @@ void apply_board(RadarConfig& config, const std::optional<std::string>& board, c
 }
 
 std::string format_quantity(double value_si, std::string_view unit) {
-  if (!std::isfinite(value_si)) return num(value_si) + " " + std::string(unit);
+  if (!std::isfinite(value_si)) return concat({num(value_si), " ", unit});
   if (unit == "Hz/s") return num(value_si / 1e12) + " MHz/us";
-  if (unit.empty() || unit.starts_with("dB")) return num(value_si) + (unit.empty() ? "" : " " + std::string(unit));
+  if (unit.empty()) return num(value_si);
+  if (unit.starts_with("dB")) return concat({num(value_si), " ", unit});
   static constexpr std::pair<double, const char*> kPrefixes[] = {
       {1e9, "G"}, {1e6, "M"}, {1e3, "k"}, {1.0, ""}, {1e-3, "m"}, {1e-6, "u"}, {1e-9, "n"}};
   const double mag = std::fabs(value_si);
-  if (mag == 0) return "0 " + std::string(unit);
+  if (mag == 0) return concat({"0 ", unit});
   for (const auto& [scale, prefix] : kPrefixes) {
-    if (mag >= scale * (1 - 1e-12)) return num(value_si / scale) + " " + prefix + std::string(unit);
+    if (mag >= scale * (1 - 1e-12)) return concat({num(value_si / scale), " ", prefix, unit});
   }
-  return num(value_si / 1e-9) + " n" + std::string(unit);
+  return concat({num(value_si / 1e-9), " n", unit});
 }
 
 std::string exact_decimal(double value) {

@@ -53,9 +53,14 @@ std::string g6(double v) {
   return buf;
 }
 
+// By append, not as "literal" + std::string: GCC 12 warns -Wrestrict of that operator+ in Release
+// builds (a false positive, GCC bug 105651; see radar_config.cpp).
 std::string antennas(std::uint32_t mask, const char* prefix) {
   std::string out;
-  for (int b : enabled(mask)) out += (out.empty() ? "" : "+") + std::string(prefix) + std::to_string(b);
+  for (int b : enabled(mask)) {
+    if (!out.empty()) out += '+';
+    out.append(prefix).append(std::to_string(b));
+  }
   return out;
 }
 
