@@ -8,7 +8,8 @@ add_executable(drn
   cmd_synth.cpp
   cmd_process.cpp
   heavy_commands.cpp
-  huge_page_new.cpp)
+  huge_page_new.cpp
+  interrupt.cpp)
 target_link_libraries(drn PRIVATE drn::data drn::dsp drn::detection CLI11::CLI11 Threads::Threads ${CMAKE_DL_LIBS} drn_options)
 target_compile_definitions(drn PRIVATE DRN_INSTALL_LIBDIR="${CMAKE_INSTALL_LIBDIR}")
 

@@ -18,6 +18,7 @@
 #include <CLI/CLI.hpp>
 
 #include "drn/data/errors.hpp"
+#include "interrupt.hpp"
 
 namespace drn::cli {
 
@@ -76,12 +77,17 @@ inline void prepare_output_dir(const std::filesystem::path& dir, const std::stri
 /// Output files of a command written into a staging directory inside the output directory and
 /// moved into place by commit(): a run that fails half way (a write error, a bad value found late)
 /// leaves the previous outputs as they were and no new ones, instead of a mix of both. The names
-/// are checked first: an existing directory where a file goes is refused before any work.
+/// are checked first: an existing directory where a file goes is refused before any work. On Ctrl-C
+/// the staging directory is removed (interrupt.hpp) and the output directory keeps what it had.
 class StagedOutputs {
  public:
   StagedOutputs(std::filesystem::path dir, std::string option) : dir_(std::move(dir)), option_(std::move(option)) {
     prepare_output_dir(dir_, option_);
     stage_ = dir_ / (".drn-staging-" + std::to_string(::getpid()));
+    cleanup_.set(stage_);  // before it exists: an interrupt right after its creation removes it
+    // Creating directories in the stage is a critical section: create_directories after the
+    // watcher's remove_all would make the staging directory again and leave it behind.
+    const CriticalSection creating;
     std::error_code ec;
     std::filesystem::remove_all(stage_, ec);
     std::filesystem::create_directories(stage_, ec);
@@ -104,13 +110,15 @@ class StagedOutputs {
                        "' is a directory; expected to write a file there");
     }
     const auto staged = stage_ / relative;
+    const CriticalSection creating;  // as in the constructor
     std::filesystem::create_directories(staged.parent_path(), ec);
     files_.push_back(relative);
     return staged.string();
   }
 
-  /// Moves every declared file into the output directory.
+  /// Moves every declared file into the output directory (all of them: an interrupt waits).
   void commit() {
+    const CriticalSection whole_set;
     for (const auto& rel : files_) {
       const auto final_path = dir_ / rel;
       std::error_code ec;
@@ -125,6 +133,7 @@ class StagedOutputs {
   std::filesystem::path dir_, stage_;
   std::string option_;
   std::vector<std::filesystem::path> files_;
+  CleanupPath cleanup_;  // released after the destructor's remove_all (members outlive the body)
 };
 
 /// CLI11 accepts "-1" for an unsigned option and wraps it to 2^64 - 1 (a seed the user did not

@@ -16,6 +16,7 @@
 #include "drn/data/dca1000.hpp"
 #include "drn/data/errors.hpp"
 #include "drn/data/radar_config.hpp"
+#include "interrupt.hpp"
 
 namespace drn::cli {
 
@@ -68,10 +69,16 @@ void run_convert(const ConvertOptions& o) {
   capture.zero_fill_lost_packets = o.zero_fill_lost;
 
   std::filesystem::path in_path = o.input;
+  // Ctrl-C removes the temporary files: the output's "<path>.partial" (capture.hpp) and the
+  // reassembled stream with its own ".partial".
+  const CleanupPath output_partial(out_path.string() + ".partial");
+  CleanupPath reassembled_files[2];
   RemoveOnExit reassembled;
   if (o.packets) {
     // The reassembled ADC stream goes beside the output (same file system, removed at the end).
     reassembled.path = out_path.string() + ".reassembled.bin";
+    reassembled_files[0].set(reassembled.path);
+    reassembled_files[1].set(reassembled.path.string() + ".partial");
     Dca1000PacketOptions popt;
     popt.payload_bytes = o.packet_bytes;
     popt.zero_fill_lost_packets = o.zero_fill_lost;
@@ -101,7 +108,10 @@ void run_convert(const ConvertOptions& o) {
   auto reader = open_capture(in_path, config, capture);
   const std::size_t frames = reader->frame_count();
   if (frames == 0) throw InputError("'" + o.input + "': the capture holds no frames; nothing to convert");
-  auto writer = create_capture(out_path, config);  // the configuration's layout for .bin output
+  auto writer = [&] {
+    const CriticalSection creating;  // a file created after an interrupt's clean-up would stay
+    return create_capture(out_path, config);  // the configuration's layout for .bin output
+  }();
   FrameCube frame(reader->shape());
   const bool to_words = out_format == CaptureFormat::kDca1000Bin;
   std::size_t clipped = 0;
@@ -121,7 +131,10 @@ void run_convert(const ConvertOptions& o) {
     }
     writer->write_frame(frame);
   }
-  writer->commit();
+  {
+    const CriticalSection moving;  // the .npy header is fixed and the file renamed: all or nothing
+    writer->commit();
+  }
   const CubeShape& s = reader->shape();
   std::cout << "converted " << frames << " frames of " << s.loops << " loops x " << s.slots << " slots x " << s.rx
             << " rx x " << s.samples << " samples from " << o.input << " (" << format_name(in_format) << ") to "

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -35,6 +36,7 @@
 #include "drn/sim/scene_plot.hpp"
 #include "drn/sim/signal_sensor.hpp"
 #include "drn/sim/signal_study.hpp"
+#include "interrupt.hpp"
 
 namespace drn::cli {
 
@@ -68,14 +70,33 @@ int run_self(const std::vector<std::string>& args) {
   argv.push_back(const_cast<char*>(self.c_str()));
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid < 0) return -1;
-  if (pid == 0) {
-    execv(self.c_str(), argv.data());
-    _exit(127);
+  // Started through the interrupt registry: on Ctrl-C the child cleans up its own outputs first.
+  InterruptRegistry* registry = interrupt_registry();
+  pid_t pid = -1;
+  if (registry != nullptr) {
+    pid = registry->start_child(self.c_str(), argv.data());
+  } else {
+    pid = fork();
+    if (pid == 0) {
+      execv(self.c_str(), argv.data());
+      _exit(127);
+    }
   }
+  if (pid < 0) return -1;
   int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
+  pid_t reaped = -1;
+  do {
+    reaped = waitpid(pid, &status, 0);
+  } while (reaped < 0 && errno == EINTR);
+  if (registry != nullptr) {
+    registry->child_ended();
+    // The child was interrupted (Ctrl-C reaches the whole job): so is this process, whose own
+    // signal may not have been handled yet; without this it would report the child's failure.
+    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 0;
+    const int sig = WIFSIGNALED(status) ? WTERMSIG(status) : code > 128 ? code - 128 : 0;
+    if (reaped == pid && (sig == SIGINT || sig == SIGTERM)) registry->interrupt_self(sig);
+  }
+  if (reaped < 0) return -1;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -129,6 +150,9 @@ void run_network_demo(const DemoOptions& o) {
               "(%s) every slot and the DSP chain measures\n",
               o.slots, o.runs, "160 samples x 255 loops x 3 TX x 4 RX");
   const sim::MonteCarloResult result = sim::run_monte_carlo(scenario, networks, mc);
+  // Writing into the staging directory and moving the files in: an interrupt waits for the end (a
+  // file created in the staging directory after its removal would be left behind).
+  const CriticalSection writing;
   const std::filesystem::path dir(o.out);
   nlohmann::json summary;
   summary["mode"] = "signal";
@@ -163,8 +187,11 @@ void run_range_law_study(const DemoOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const sim::RangeLawStudy s = sim::run_range_law_study(settings, ranges, rcs, 30.0, rcs_sweep, frames, o.seed);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  sim::write_range_law_outputs(s, csv_file.string(), (csv_file.parent_path() / "signal_range_law").string());
-  outputs.commit();
+  {
+    const CriticalSection writing;  // as in run_network_demo
+    sim::write_range_law_outputs(s, csv_file.string(), (csv_file.parent_path() / "signal_range_law").string());
+    outputs.commit();
+  }
   std::printf("%8s %8s %7s %12s %12s %8s %8s\n", "range_m", "rcs_m2", "Pd", "rms_err_m", "law_m", "ratio", "Pd_law");
   for (const auto* list : {&s.versus_range, &s.versus_rcs})
     for (const sim::RangeLawPoint& p : *list)
@@ -303,8 +330,11 @@ void run_modes_study(const DemoOptions& o) {
   out["median_ratio_bootstrap_95"] = {med_lo, med_hi};
   out["mean_ratio_bootstrap_95"] = {mean_lo, mean_hi};
   out["verdict_25_percent_band"] = {{"mean", mean_verdict}, {"median", median_verdict}};
-  sim::write_text_file(modes_file, out.dump(2) + "\n");
-  outputs.commit();
+  {
+    const CriticalSection writing;  // as in run_network_demo
+    sim::write_text_file(modes_file, out.dump(2) + "\n");
+    outputs.commit();
+  }
   std::printf("position RMSE: measurement %.3f +- %.3f m, signal %.3f +- %.3f m, ratio of means %.3f +- %.3f, "
               "paired bootstrap 95 %% [%.3f, %.3f] (vs the 25 %% band: %s); medians %.3f / %.3f m, ratio %.3f, "
               "bootstrap 95 %% [%.3f, %.3f] (%s); wrote %s/signal_modes.json\n",

@@ -48,6 +48,7 @@
 #include "drn/detection/frame_processor.hpp"
 #include "drn/detection/plots.hpp"
 #include "drn/dsp/fftw_support.hpp"
+#include "interrupt.hpp"
 
 namespace drn::cli {
 
@@ -71,15 +72,17 @@ struct ProcessArgs {
   bool timings = false;      ///< --timings: phase times and the wisdom cache's use on stderr
 };
 
-// Temporary output files, removed unless committed.
+// Temporary output files, removed unless committed (and on Ctrl-C: interrupt.hpp).
 class PendingOutputs {
  public:
   fs::path temp_for(const fs::path& final_path) {
     const fs::path tmp = final_path.parent_path() / ("." + final_path.filename().string() + ".tmp");
     pending_.push_back({tmp, final_path});
+    cleanup_.emplace_back(std::make_unique<CleanupPath>(tmp));
     return tmp;
   }
   void commit() {
+    const CriticalSection all_files;  // an interrupt waits until every file is in place
     for (const auto& [tmp, final_path] : pending_) fs::rename(tmp, final_path);
     pending_.clear();
   }
@@ -90,6 +93,7 @@ class PendingOutputs {
 
  private:
   std::vector<std::pair<fs::path, fs::path>> pending_;
+  std::vector<std::unique_ptr<CleanupPath>> cleanup_;
 };
 
 void write_csv_rows(std::FILE* os, std::size_t frame, const std::vector<Detection>& dets) {
@@ -273,7 +277,12 @@ void run_process(const ProcessArgs& a) {
   const fs::path csv_tmp = pending.temp_for(out_dir / "detections.csv");
   const fs::path rd_tmp = a.plots ? pending.temp_for(out_dir / "range_doppler.png") : fs::path();
   const fs::path ra_tmp = a.plots ? pending.temp_for(out_dir / "range_azimuth.png") : fs::path();
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> csv(std::fopen(csv_tmp.c_str(), "w"), &std::fclose);
+  // Each temporary file is created in a critical section: one created after an interrupt's clean-up
+  // would stay (interrupt.hpp).
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> csv = [&] {
+    const CriticalSection creating;
+    return std::unique_ptr<std::FILE, int (*)(std::FILE*)>(std::fopen(csv_tmp.c_str(), "w"), &std::fclose);
+  }();
   if (!csv) throw InputError("cannot write " + csv_tmp.string());
   std::fputs("frame,range_m,velocity_mps,azimuth_deg,elevation_deg,snr_db,range_bin,doppler_bin,"
              "range_std_m,velocity_std_mps,azimuth_std_deg,elevation_std_deg\n", csv.get());
@@ -305,6 +314,7 @@ void run_process(const ProcessArgs& a) {
     auto draw_ra = [&] {
       try {
         const auto t0 = Clock::now();
+        const CriticalSection creating;  // as the CSV's
         write_heatmap_png(ra_tmp, pd->ra_db, pd->range_bins, pd->azimuth_cols, pd->ra, pd->ra_marks);
         plot_ra_s = seconds_since(t0);
       } catch (...) {
@@ -321,6 +331,7 @@ void run_process(const ProcessArgs& a) {
       }
       try {
         const auto t0 = Clock::now();
+        const CriticalSection creating;  // as the CSV's
         write_heatmap_png(rd_tmp, pd->rd_db, pd->range_bins, pd->doppler_bins, pd->rd, pd->rd_marks);
         plot_rd_s = seconds_since(t0);
       } catch (...) {

@@ -21,6 +21,7 @@
 #include "drn/data/radar_config.hpp"
 #include "drn/dsp/scene.hpp"
 #include "drn/dsp/synthesizer.hpp"
+#include "interrupt.hpp"
 
 namespace drn::cli {
 
@@ -113,7 +114,14 @@ void run_synth(const SynthOptions& o) {
   }
 
   ChirpTrainSynthesizer synth(config);
-  auto writer = create_capture(out_path, config);
+  // Ctrl-C removes the three temporary files (capture.hpp's "<path>.partial" and PendingTextFile's).
+  const CleanupPath capture_partial(out_path.string() + ".partial"), cfg_partial(cfg_path.string() + ".partial"),
+      truth_partial(truth_path.string() + ".partial");
+  // Files created after an interrupt's clean-up would stay: each creation is a critical section.
+  auto writer = [&] {
+    const CriticalSection creating;
+    return create_capture(out_path, config);
+  }();
   FrameCube cube(synth.shape());
   nlohmann::json truth;
   truth["radar"] = o.radar;
@@ -156,11 +164,15 @@ void run_synth(const SynthOptions& o) {
   truth["frames"] = std::move(frame_list);
   truth["clipped_samples"] = clipped_total;
 
-  PendingTextFile cfg_file(cfg_path, to_ti_cfg(config));
-  PendingTextFile truth_file(truth_path, truth.dump(2) + "\n");
-  writer->commit();
-  cfg_file.commit();
-  truth_file.commit();
+  {
+    // An interrupt waits until the .cfg and truth are written and the three are in place.
+    const CriticalSection all_three;
+    PendingTextFile cfg_file(cfg_path, to_ti_cfg(config));
+    PendingTextFile truth_file(truth_path, truth.dump(2) + "\n");
+    writer->commit();
+    cfg_file.commit();
+    truth_file.commit();
+  }
 
   const CubeShape& s = synth.shape();
   std::cout << "wrote " << frames << " frames of (" << s.loops << " loops, " << s.slots << " slots, " << s.rx

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "interrupt.hpp"
 
 namespace drn::cli {
 
@@ -46,6 +47,10 @@ void register_module_commands(CLI::App& app, int argc, char** argv) {
       errors += std::string(errors.empty() ? "" : "; ") + dlerror();
       continue;
     }
+    // The module's commands register their unfinished outputs with this executable's registry.
+    using Attach = void (*)(InterruptRegistry*);
+    if (auto attach = reinterpret_cast<Attach>(dlsym(handle, "drn_cli_attach_interrupts")))
+      attach(interrupt_registry());
     using Register = void (*)(CLI::App&);
     if (auto reg = reinterpret_cast<Register>(dlsym(handle, "drn_cli_register_module_commands"))) {
       reg(app);

@@ -6,8 +6,11 @@
 
 #include "commands.hpp"
 #include "drn/data/errors.hpp"
+#include "interrupt.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"drn: FMCW MIMO radar processing, tracking and planning for dynamic radar networks of UAVs"};
   app.require_subcommand(1);
   drn::cli::register_info(app);
@@ -33,4 +36,14 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Before any thread exists: every thread inherits the blocked SIGINT/SIGTERM (interrupt.hpp).
+  drn::cli::install_interrupt_handling();
+  const int code = run(argc, argv);
+  drn::cli::interrupt_registry()->finish();  // an interrupt being handled ends the process here
+  return code;
 }
