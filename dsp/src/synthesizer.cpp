@@ -3,10 +3,11 @@
 // Per chirp (loop l, slot m) the scatterer states are evaluated once at t(l, m). Thermal noise starts
 // a planar float buffer of Ns samples per RX channel. The tones (every scatterer x RX x TX antenna of
 // the slot) are then set up together: carrier phasor exp(j 2 pi f_a tau), beat step w and its
-// recurrence steps (w^k, k < 16; w^16, w^32; w^128) for all of them in vectorised double-precision
-// passes (ToneScratch), after which each RX row receives its tones up to four at a time per pass
-// (AVX-512; two otherwise) by float phasor recurrences (a real three-term recurrence per part,
-// restarted from double every 128 samples). The chirp is finally quantised and
+// recurrence steps (w^k, k < 16; w^16, w^32; w^128) and the float anchors of every 128-sample block
+// for all of them in vectorised double-precision passes (ToneScratch), after which each RX row
+// receives its tones by float phasor recurrences (a real three-term recurrence per part, restarted
+// from the anchors every 128 samples): on AVX-512 all tones in one pass with the row block held in
+// registers, one tone at a time through memory otherwise. The chirp is finally quantised and
 // interleaved into the cube. Everything lives in buffers sized at construction or grown with the
 // scene (never per frame in a steady scene).
 // (Until 2026-12 the setup ran tone by tone, scalar, in one long latency chain: half the frame time.)
@@ -180,11 +181,59 @@ DRN_INLINE U xoshiro_next(U& s0, U& s1, U& s2, U& s3) {
 /// AVX-512 clones GCC emits one vfmadd per vector; the baseline-ISA clone calls fmaf per lane (the
 /// correctly rounded libm function: slow where the CPU lacks FMA, but the same bits), so all three
 /// clones keep giving bit-identical cubes.
+#if defined(__x86_64__) || defined(__i386__)
+__attribute__((target("avx512f"))) inline Vec<16>::F fma_avx512(Vec<16>::F a, Vec<16>::F b, Vec<16>::F c) {
+  return (Vec<16>::F)_mm512_fmadd_ps((__m512)a, (__m512)b, (__m512)c);
+}
+__attribute__((target("avx512f"))) inline Vec<16>::F fms_avx512(Vec<16>::F a, Vec<16>::F b, Vec<16>::F c) {
+  return (Vec<16>::F)_mm512_fmsub_ps((__m512)a, (__m512)b, (__m512)c);
+}
+__attribute__((target("avx2,fma"))) inline Vec<8>::F fma_avx2(Vec<8>::F a, Vec<8>::F b, Vec<8>::F c) {
+  return (Vec<8>::F)_mm256_fmadd_ps((__m256)a, (__m256)b, (__m256)c);
+}
+__attribute__((target("avx2,fma"))) inline Vec<8>::F fms_avx2(Vec<8>::F a, Vec<8>::F b, Vec<8>::F c) {
+  return (Vec<8>::F)_mm256_fmsub_ps((__m256)a, (__m256)b, (__m256)c);
+}
+#endif
 template <class F>
 DRN_INLINE F fma_v(F a, F b, F c) {
+  // The wide clones by the intrinsic, one vfmadd whatever GCC's vectoriser makes of the lane loop:
+  // with an operand broadcast from memory it once turned the loop into 16 scalar vfmaddss and lane
+  // inserts (2026-12-18, a row-accumulator experiment: 3x slower).
+#if defined(__x86_64__) || defined(__i386__)
+  if constexpr (sizeof(F) == 64) {
+    return fma_avx512(a, b, c);
+  } else if constexpr (sizeof(F) == 32) {
+    return fma_avx2(a, b, c);
+  }
+#endif
   F r;
   for (std::size_t k = 0; k < sizeof(F) / sizeof(float); ++k) r[k] = __builtin_fmaf(a[k], b[k], c[k]);
   return r;
+}
+/// a * b - c rounded once: the value of fma_v(a, b, -c) (the negation is exact), without the
+/// separate negation the intrinsic form of fma_v would keep.
+template <class F>
+DRN_INLINE F fms_v(F a, F b, F c) {
+#if defined(__x86_64__) || defined(__i386__)
+  if constexpr (sizeof(F) == 64) {
+    return fms_avx512(a, b, c);
+  } else if constexpr (sizeof(F) == 32) {
+    return fms_avx2(a, b, c);
+  }
+#endif
+  return fma_v(a, b, -c);
+}
+/// A vector with every lane *x, broadcast from memory. Through the integer bits: I{} + bits is the
+/// identity, which GCC folds to a plain broadcast, where the float F{} + x is not (0 + (-0) = +0)
+/// and costs an addition on the way. (The kernels used F{} + x until 2026-12-18: the same lanes
+/// except for x = -0, which none of the values broadcast here takes.)
+template <class F>
+DRN_INLINE F splat(const float* x) {
+  using I = typename Vec<sizeof(F) / sizeof(float)>::I;
+  std::int32_t bits;
+  std::memcpy(&bits, x, sizeof bits);
+  return (F)(I{} + bits);
 }
 
 /// ln m for the mantissa m in [m_lo, 2 m_lo), m_lo = 0x3F3504F4 the float just above sqrt(1/2), by
@@ -354,7 +403,7 @@ DRN_INLINE void fill_noise_body(float* re, float* im, std::size_t padded, float 
 
 
 /// The phase-noise path (add_tone_pn_body; the passes without phase noise use the three-term
-/// recurrence of add_tones_body below): one tone z0 w^n, n = 0..padded-1, in two groups of sixteen lanes: A holds samples n..n+15,
+/// recurrence of tone_block below): one tone z0 w^n, n = 0..padded-1, in two groups of sixteen lanes: A holds samples n..n+15,
 /// B samples n+16..n+31 (independent recurrence chains, so that the multiply latency of one hides
 /// behind the others), all stepping by w^32 in float. Every kBlock = 128 samples the lanes restart
 /// from the double-precision recurrence z_{b+1} = z_b w^128: A = float(z_b) * float(w^k) (w^k,
@@ -371,9 +420,12 @@ struct ToneView {
   const float* wk_im;
   const float* w16_w32;
   const std::complex<double>* w_block;
-  const std::complex<double>* z0;
+  const double* z0_re;       ///< first sample z0 (double), planes
+  const double* z0_im;
   const float* cheb_c;       ///< 2 Re(w^16) per tone (float)
-  const double* anchor;      ///< w^16, w^32, w^48 (double), planes re/im of `stride` tones
+  /// Block b's anchor z_b w^{16 A} rounded to float (tone_block; made by tone_steps_body): the
+  /// real parts in plane 2 b, the imaginary parts in plane 2 b + 1, planes of `stride` tones.
+  const float* z_blocks;
   std::size_t stride;
 };
 /// One tone's steps as the kernels use them.
@@ -392,7 +444,7 @@ struct ToneSteps {
 /// without FMA.)
 template <class F>
 DRN_INLINE void cmul(F ar, F ai, F br, F bi, F& out_r, F& out_i) {
-  const F re = fma_v(ar, br, -(ai * bi));
+  const F re = fms_v(ar, br, ai * bi);
   const F im = fma_v(ar, bi, ai * br);
   out_r = re;
   out_i = im;
@@ -433,19 +485,18 @@ DRN_INLINE void add_tone_pn_body(float* re, float* im, std::size_t padded, std::
   }
 }
 
-/// T tones added to one row in one pass: every sample becomes row + tone 0 + tone 1 + ... in tone
-/// order (the same sums in the same order as adding the tones one after the other), with the T
-/// recurrences in flight together so that the latency of one hides behind the others, and one load
-/// and one store of the row per T tones.
-///
-/// Each tone within a block of 128 samples (eight vectors v_0..v_7 of 16 lanes, v_p holding samples
-/// b + 16 p + k) follows the real three-term (Chebyshev) recurrence v_{p+1} = c v_p - v_{p-1},
-/// c = w^16 + w^-16 = 2 Re(w^16), which a tone z0 w^n with |w| = 1 satisfies exactly (real and
-/// imaginary parts separately): one fused multiply-subtract per real vector, against two products
-/// and two FMAs per complex vector for the step z *= w^32 (until 2026-12-18). The block starts from
-/// an anchor in its middle, v_3 = float(z_b w^48) * float(w^k) (z in double, stepped by w^128 from
-/// block to block) and v_4 = v_3 * float(w^16), and runs forward to v_7 and backward
-/// (v_{p-1} = c v_p - v_{p+1}) to v_0: at most 4 steps from the anchor instead of 7.
+/// The three-term recurrence of the tones without phase noise (add_tones_rows_body, the AVX-512
+/// clone; add_tone_body, the others). Each tone within a block of 128 samples (eight vectors
+/// v_0..v_7 of 16 lanes, v_p holding samples b + 16 p + k) follows the real three-term (Chebyshev)
+/// recurrence v_{p+1} = c v_p - v_{p-1}, c = w^16 + w^-16 = 2 Re(w^16), which a tone z0 w^n with
+/// |w| = 1 satisfies exactly (real and imaginary parts separately): one fused multiply-subtract per
+/// real vector, against two products and two FMAs per complex vector for the step z *= w^32 (until
+/// 2026-12-18). The block starts from an anchor in its middle, v_3 = float(z_b w^48) * float(w^k)
+/// (z in double, stepped by w^128 from block to block) and v_4 = v_3 * float(w^16), and runs
+/// forward to v_7 and backward (v_{p-1} = c v_p - v_{p+1}) to v_0: at most 4 steps from the anchor
+/// instead of 7. The anchors float(z_b w^48) of every block are made in the set-up
+/// (tone_steps_body, vectorised over tones: ToneView::z_blocks), with the same double operations
+/// the kernels did per block until 2026-12-18 (same bits).
 /// Error bound (u = 2^-24, first order, relative to the amplitude A; tests/dsp/test_synth_batched.cpp
 /// checks it at beat frequencies that reach it): the anchor v_3 has error e_0 <= 4u (float z, float
 /// w^k, the FMA complex product <= 2u); v_4 = w^16 v_3 + f with |f| <= 3u (float w^16 and the
@@ -459,141 +510,145 @@ DRN_INLINE void add_tone_pn_body(float* re, float* im, std::size_t padded, std::
 /// near c = +-2 (16 omega near 0 or pi, beat frequencies near multiples of fs / 32), where the
 /// U_n reach n + 1. A partial last block (32, 64 or 96 samples: rows are padded to 32) is anchored
 /// at v_{nv/2-1} the same way, from z_b w^48 times conj(w^{16(3-a)}) (|w| = 1: the inverse).
-template <std::size_t W, std::size_t T>
-DRN_INLINE void add_tones_body(float* re, float* im, std::size_t padded, const ToneView& view, const std::uint32_t* idx) {
+///
+/// One tone of one block: its anchor pair, its forward and backward runs, each vector handed to
+/// `add(p, j, re, im)` (vector p of the block, sub-vector j) in the order v_A, v_{A+1}, v_{A+2}..,
+/// v_{A-1}, .., v_0. The same operations whichever kernel calls it.
+template <std::size_t W, std::size_t NV, class Add>
+DRN_INLINE void tone_block(const ToneView& view, std::size_t t, std::size_t blk, Add&& add) {
   using F = typename Vec<W>::F;
   constexpr std::size_t S = kLanes / W;
-  const float* wr[T];
-  const float* wi[T];
-  F h_re[T], h_im[T], cheb[T];
-  std::complex<double> z_anchor[T], w_block[T];
+  constexpr std::size_t A = NV / 2 - 1;
+  const F zr = splat<F>(view.z_blocks + 2 * blk * view.stride + t);
+  const F zi = splat<F>(view.z_blocks + (2 * blk + 1) * view.stride + t);
+  const float* wr = view.wk_re + t * kLanes;
+  const float* wi = view.wk_im + t * kLanes;
+  const F h_re = splat<F>(view.w16_w32 + 4 * t), h_im = splat<F>(view.w16_w32 + 4 * t + 1);
+  const F cheb = splat<F>(view.cheb_c + t);
+  F fr0[S], fi0[S], fr1[S], fi1[S];  // forward pair (v_{p-1}, v_p), from (v_A, v_{A+1})
+  F br0[S], bi0[S], br1[S], bi1[S];  // backward pair (v_{p+1}, v_p), from (v_{A+1}, v_A)
   #pragma GCC unroll 16
-  for (std::size_t t = 0; t < T; ++t) {
-    const ToneSteps steps(view, idx[t]);
-    wr[t] = steps.wr;
-    wi[t] = steps.wi;
-    h_re[t] = F{} + steps.w16_re;
-    h_im[t] = F{} + steps.w16_im;
-    cheb[t] = F{} + view.cheb_c[idx[t]];
-    w_block[t] = steps.w_block;
-    const std::complex<double> z0 = view.z0[idx[t]];
-    const double w48_re = view.anchor[4 * view.stride + idx[t]], w48_im = view.anchor[5 * view.stride + idx[t]];
-    z_anchor[t] = {z0.real() * w48_re - z0.imag() * w48_im, z0.real() * w48_im + z0.imag() * w48_re};
+  for (std::size_t j = 0; j < S; ++j) {
+    const F k_re = loadv<F>(wr + j * W), k_im = loadv<F>(wi + j * W);
+    cmul(zr, zi, k_re, k_im, fr0[j], fi0[j]);
+    cmul(fr0[j], fi0[j], h_re, h_im, fr1[j], fi1[j]);
+    add(A, j, fr0[j], fi0[j]);
+    add(A + 1, j, fr1[j], fi1[j]);
+    br0[j] = fr1[j];
+    bi0[j] = fi1[j];
+    br1[j] = fr0[j];
+    bi1[j] = fi0[j];
   }
-  // Row samples of vector p of the block += tone values v[t][j] (j < S sub-vectors), in tone order.
-  auto emit = [&](std::size_t b0, std::size_t p, const F (&vr)[T][S], const F (&vi)[T][S]) DRN_INLINE_LAMBDA {
+  // next = c cur - prev, then (prev, cur) = (cur, next), either way.
+  #pragma GCC unroll 16
+  for (std::size_t p = A + 2; p < NV; ++p) {
     #pragma GCC unroll 16
     for (std::size_t j = 0; j < S; ++j) {
-      const std::size_t m = b0 + p * kLanes + j * W;
-      F acc_r = loadv<F>(re + m), acc_i = loadv<F>(im + m);
-      #pragma GCC unroll 16
-      for (std::size_t t = 0; t < T; ++t) {
-        acc_r = acc_r + vr[t][j];
-        acc_i = acc_i + vi[t][j];
-      }
-      storev(re + m, acc_r);
-      storev(im + m, acc_i);
+      const F nr = fms_v(cheb, fr1[j], fr0[j]), ni = fms_v(cheb, fi1[j], fi0[j]);
+      fr0[j] = fr1[j];
+      fi0[j] = fi1[j];
+      fr1[j] = nr;
+      fi1[j] = ni;
+      add(p, j, nr, ni);
     }
-  };
-  // One block of NV vectors (NV = 8, or 6, 4, 2 for the last), anchored at vector A = NV / 2 - 1.
-  auto block = [&](std::size_t b0, auto nv_c) DRN_INLINE_LAMBDA {
-    constexpr std::size_t NV = decltype(nv_c)::value;
-    constexpr std::size_t A = NV / 2 - 1;
-    F x0r[T][S], x0i[T][S], x1r[T][S], x1i[T][S];  // forward pair (v_{p-1}, v_p)
-    #pragma GCC unroll 16
-    for (std::size_t t = 0; t < T; ++t) {
-      std::complex<double> za = z_anchor[t];
-      if constexpr (A != 3) {  // z_b w^{16 A} = (z_b w^48) conj(w^{16 (3 - A)})
-        const double br = view.anchor[(2 * (2 - A)) * view.stride + idx[t]];
-        const double bi = -view.anchor[(2 * (2 - A) + 1) * view.stride + idx[t]];
-        za = {za.real() * br - za.imag() * bi, za.real() * bi + za.imag() * br};
-      }
-      const float zr = static_cast<float>(za.real()), zi = static_cast<float>(za.imag());
-      #pragma GCC unroll 16
-      for (std::size_t j = 0; j < S; ++j) {
-        const F k_re = loadv<F>(wr[t] + j * W), k_im = loadv<F>(wi[t] + j * W);
-        cmul(F{} + zr, F{} + zi, k_re, k_im, x0r[t][j], x0i[t][j]);
-        cmul(x0r[t][j], x0i[t][j], h_re[t], h_im[t], x1r[t][j], x1i[t][j]);
-      }
-    }
-    emit(b0, A, x0r, x0i);
-    emit(b0, A + 1, x1r, x1i);
-    F y0r[T][S], y0i[T][S], y1r[T][S], y1i[T][S];  // backward pair (v_p, v_{p+1})
-    #pragma GCC unroll 16
-    for (std::size_t t = 0; t < T; ++t) {
-      #pragma GCC unroll 16
-      for (std::size_t j = 0; j < S; ++j) {
-        y0r[t][j] = x0r[t][j];
-        y0i[t][j] = x0i[t][j];
-        y1r[t][j] = x1r[t][j];
-        y1i[t][j] = x1i[t][j];
-      }
-    }
-    // One step of the three-term recurrence, either way: next = c cur - prev, then (prev, cur) =
-    // (cur, next). Forward the pair is (v_{p-1}, v_p); backward it is (v_{p+1}, v_p), the same rule.
-    auto advance = [&](F (&cur_r)[T][S], F (&cur_i)[T][S], F (&prev_r)[T][S], F (&prev_i)[T][S]) DRN_INLINE_LAMBDA {
-      #pragma GCC unroll 16
-      for (std::size_t t = 0; t < T; ++t) {
-        #pragma GCC unroll 16
-        for (std::size_t j = 0; j < S; ++j) {
-          const F nr = fma_v(cheb[t], cur_r[t][j], -prev_r[t][j]), ni = fma_v(cheb[t], cur_i[t][j], -prev_i[t][j]);
-          prev_r[t][j] = cur_r[t][j];
-          prev_i[t][j] = cur_i[t][j];
-          cur_r[t][j] = nr;
-          cur_i[t][j] = ni;
-        }
-      }
-    };
-    #pragma GCC unroll 16
-    for (std::size_t p = A + 2; p < NV; ++p) {
-      advance(x1r, x1i, x0r, x0i);
-      emit(b0, p, x1r, x1i);
-    }
-    #pragma GCC unroll 16
-    for (std::size_t q = 0; q < A; ++q) {
-      advance(y0r, y0i, y1r, y1i);
-      emit(b0, A - 1 - q, y0r, y0i);
-    }
-  };
-  std::size_t b0 = 0;
-  for (; b0 + kBlock <= padded; b0 += kBlock) {
-    block(b0, std::integral_constant<std::size_t, 8>{});
-    for (std::size_t t = 0; t < T; ++t) z_anchor[t] *= w_block[t];
   }
-  switch ((padded - b0) / kLanes) {  // (padded is a multiple of 2 kLanes)
-    case 6: block(b0, std::integral_constant<std::size_t, 6>{}); break;
-    case 4: block(b0, std::integral_constant<std::size_t, 4>{}); break;
-    case 2: block(b0, std::integral_constant<std::size_t, 2>{}); break;
+  #pragma GCC unroll 16
+  for (std::size_t q = 0; q < A; ++q) {
+    #pragma GCC unroll 16
+    for (std::size_t j = 0; j < S; ++j) {
+      const F nr = fms_v(cheb, br1[j], br0[j]), ni = fms_v(cheb, bi1[j], bi0[j]);
+      br0[j] = br1[j];
+      bi0[j] = bi1[j];
+      br1[j] = nr;
+      bi1[j] = ni;
+      add(A - 1 - q, j, nr, ni);
+    }
+  }
+}
+
+/// Calls block(b0, blk, NV) for each block of a row: whole 128-sample blocks, then a last one of
+/// 96, 64 or 32 samples (padded is a multiple of 2 kLanes).
+template <class Block>
+DRN_INLINE void for_each_block(std::size_t padded, Block&& block) {
+  std::size_t b0 = 0, blk = 0;
+  for (; b0 + kBlock <= padded; b0 += kBlock, ++blk) block(b0, blk, std::integral_constant<std::size_t, 8>{});
+  switch ((padded - b0) / kLanes) {
+    case 6: block(b0, blk, std::integral_constant<std::size_t, 6>{}); break;
+    case 4: block(b0, blk, std::integral_constant<std::size_t, 4>{}); break;
+    case 2: block(b0, blk, std::integral_constant<std::size_t, 2>{}); break;
     default: break;
   }
 }
 
-/// The tones idx[0..count) of one row, in that order, up to T at a time. With 32 vector registers
-/// (AVX-512) T = 4: 16 registers of lane state plus 8 of steps, and a row pass of 5, 6 or 7 tones
-/// is cut 3 + 2, 3 + 3, 4 + 3 rather than leaving one tone alone in a pass (two recurrence chains,
-/// latency-bound, and a whole load and store of the row for it). (Until 2026-12 T = 3, then one at
-/// a time: the default scene's 7 tones per row took 3 + 3 + 1.) The same sums in the same order
-/// whatever the cut, so the same bits.
+/// All the tones first..first+count-1 of one row (AVX-512: 32 vector registers): block by block,
+/// the block's 2 NV row vectors are held in 16 registers while the tones are added to them one after
+/// the other (each tone's state: 8 registers and 5 broadcasts; the tone loop is not unrolled, the
+/// out-of-order core overlaps consecutive tones). Every row vector receives its tones in tone order,
+/// so the sums are the same as tone by tone: the same bits as add_tone_body. (Until 2026-12-18
+/// AVX-512 ran add_tones_body with 4 + 3 tones in flight, 36 vectors of state for 32 registers,
+/// the row loaded and stored per pass and the anchors made per tone and block in the kernel, with a
+/// conversion and five additions of zero on each broadcast: add_tones took 164 us per frame of the
+/// default scene, now 99 us, kernel harness, contended.)
 template <std::size_t W>
-DRN_INLINE void add_tones_list(float* re, float* im, std::size_t padded, const ToneView& view, const std::uint32_t* idx,
-                               std::size_t count) {
-  std::size_t i = 0;
-  if constexpr (W == 16) {
-    while (i < count) {
-      const std::size_t rest = count - i;
-      const std::size_t take = rest == 5 || rest == 6 ? 3 : std::min<std::size_t>(rest, 4);
-      switch (take) {
-        case 4: add_tones_body<W, 4>(re, im, padded, view, idx + i); break;
-        case 3: add_tones_body<W, 3>(re, im, padded, view, idx + i); break;
-        case 2: add_tones_body<W, 2>(re, im, padded, view, idx + i); break;
-        default: add_tones_body<W, 1>(re, im, padded, view, idx + i); break;
+DRN_INLINE void add_tones_rows_body(float* re, float* im, std::size_t padded, const ToneView& view,
+                                    std::size_t first, std::size_t count) {
+  using F = typename Vec<W>::F;
+  constexpr std::size_t S = kLanes / W;
+  for_each_block(padded, [&](std::size_t b0, std::size_t blk, auto nv_c) DRN_INLINE_LAMBDA {
+    constexpr std::size_t NV = decltype(nv_c)::value;
+    F acc_r[NV][S], acc_i[NV][S];
+    #pragma GCC unroll 16
+    for (std::size_t p = 0; p < NV; ++p) {
+      #pragma GCC unroll 16
+      for (std::size_t j = 0; j < S; ++j) {
+        acc_r[p][j] = loadv<F>(re + b0 + p * kLanes + j * W);
+        acc_i[p][j] = loadv<F>(im + b0 + p * kLanes + j * W);
       }
-      i += take;
     }
+    for (std::size_t t = first; t < first + count; ++t) {
+      tone_block<W, NV>(view, t, blk, [&](std::size_t p, std::size_t j, F vr, F vi) DRN_INLINE_LAMBDA {
+        acc_r[p][j] = acc_r[p][j] + vr;
+        acc_i[p][j] = acc_i[p][j] + vi;
+      });
+    }
+    #pragma GCC unroll 16
+    for (std::size_t p = 0; p < NV; ++p) {
+      #pragma GCC unroll 16
+      for (std::size_t j = 0; j < S; ++j) {
+        storev(re + b0 + p * kLanes + j * W, acc_r[p][j]);
+        storev(im + b0 + p * kLanes + j * W, acc_i[p][j]);
+      }
+    }
+  });
+}
+
+/// One tone added to one row through memory (each row vector loaded, added to and stored once per
+/// tone), for the clones with 16 vector registers, where a block of row vectors does not fit.
+/// The same values and sums as add_tones_rows_body. (Until 2026-12-18 two tones per pass, with
+/// one load and store of the row per two tones.)
+template <std::size_t W>
+DRN_INLINE void add_tone_body(float* re, float* im, std::size_t padded, const ToneView& view, std::size_t t) {
+  using F = typename Vec<W>::F;
+  for_each_block(padded, [&](std::size_t b0, std::size_t blk, auto nv_c) DRN_INLINE_LAMBDA {
+    constexpr std::size_t NV = decltype(nv_c)::value;
+    tone_block<W, NV>(view, t, blk, [&](std::size_t p, std::size_t j, F vr, F vi) DRN_INLINE_LAMBDA {
+      const std::size_t m = b0 + p * kLanes + j * W;
+      storev(re + m, loadv<F>(re + m) + vr);
+      storev(im + m, loadv<F>(im + m) + vi);
+    });
+  });
+}
+
+/// The tones first..first+count-1 of one row, in that order: on AVX-512 all in one pass
+/// (add_tones_rows_body), otherwise one at a time. The same sums in the same order either way, so
+/// the same bits.
+template <std::size_t W>
+DRN_INLINE void add_tones_list(float* re, float* im, std::size_t padded, const ToneView& view, std::size_t first,
+                               std::size_t count) {
+  if constexpr (W == 16) {
+    add_tones_rows_body<W>(re, im, padded, view, first, count);
   } else {
-    constexpr std::size_t T = 2;
-    for (; i + T <= count; i += T) add_tones_body<W, T>(re, im, padded, view, idx + i);
-    for (; i < count; ++i) add_tones_body<W, 1>(re, im, padded, view, idx + i);
+    for (std::size_t t = first; t < first + count; ++t) add_tone_body<W>(re, im, padded, view, t);
   }
 }
 
@@ -690,12 +745,13 @@ DRN_INLINE void small_phasors_body(const double* x_rad, std::size_t n, double* o
   }
 }
 
-/// The recurrence steps (make_tone_steps) of tones t < n from their beat steps (w_re, w_im), W / 2
-/// tones at a time with the same operations per tone (same bits). Same padding contract.
+/// The recurrence steps of tones t < n from their beat steps (w_re, w_im) and the block anchors
+/// from their first samples (z0_re, z0_im), W / 2 tones at a time with the same operations per
+/// tone (same bits). Rows of `padded` samples. Same padding contract (z_blocks: planes of `stride`).
 template <std::size_t W>
-DRN_INLINE void tone_steps_body(const double* w_re, const double* w_im, std::size_t n, float* wk_re, float* wk_im,
-                                float* hw, std::complex<double>* w_block, float* cheb_c, double* anchor,
-                                std::size_t stride) {
+DRN_INLINE void tone_steps_body(const double* w_re, const double* w_im, const double* z0_re, const double* z0_im,
+                                std::size_t n, std::size_t padded, float* wk_re, float* wk_im, float* hw,
+                                std::complex<double>* w_block, float* cheb_c, float* z_blocks, std::size_t stride) {
   using D = typename VecD<W>::D;
   using FH = typename VecD<W>::FH;
   constexpr std::size_t WD = W / 2;
@@ -777,16 +833,30 @@ DRN_INLINE void tone_steps_body(const double* w_re, const double* w_im, std::siz
     const FH h16r = __builtin_convertvector(w16.re, FH), h16i = __builtin_convertvector(w16.im, FH);
     const FH h32r = __builtin_convertvector(w32.re, FH), h32i = __builtin_convertvector(w32.im, FH);
     // The three-term recurrence's coefficient c = w^16 + w^-16 = 2 Re(w^16) (|w| = 1: w is a
-    // product of unit phasors), rounded to float once, and the anchor steps w^16, w^32, w^48 in
-    // double (add_tones_body), in planes of `stride` tones (whole vectors: the scratch is padded).
+    // product of unit phasors), rounded to float once.
     storev(cheb_c + t0, __builtin_convertvector(w16.re + w16.re, FH));
-    const C w48 = mul(w16, w32);
-    storev(anchor + t0, w16.re);
-    storev(anchor + stride + t0, w16.im);
-    storev(anchor + 2 * stride + t0, w32.re);
-    storev(anchor + 3 * stride + t0, w32.im);
-    storev(anchor + 4 * stride + t0, w48.re);
-    storev(anchor + 5 * stride + t0, w48.im);
+    // The anchors of the blocks (tone_block), in double, rounded to float once: z_0 w^48 for the
+    // first, z_{b+1} w^48 = (z_b w^48) w^128 for the next whole blocks (the product (ac - bd,
+    // ad + bc) of std::complex's operator*= with limited range), and for a last block of NV < 8
+    // vectors z_b w^{16 A} = (z_b w^48) conj(w^{16 (3 - A)}), A = NV / 2 - 1. (Until 2026-12-18
+    // the same products per tone and block inside the kernels.)
+    {
+      const C w48 = mul(w16, w32);
+      C za = mul(C{loadv<D>(z0_re + t0), loadv<D>(z0_im + t0)}, w48);
+      std::size_t b0 = 0, blk = 0;
+      for (; b0 + kBlock <= padded; b0 += kBlock, ++blk) {
+        storev(z_blocks + 2 * blk * stride + t0, __builtin_convertvector(za.re, FH));
+        storev(z_blocks + (2 * blk + 1) * stride + t0, __builtin_convertvector(za.im, FH));
+        za = mul(za, wb);
+      }
+      const std::size_t last_nv = (padded - b0) / kLanes;
+      if (last_nv > 0) {
+        const C& back = last_nv == 6 ? w16 : last_nv == 4 ? w32 : w48;  // w^{16 (3 - A)}
+        const C z = mul(za, C{back.re, -back.im});
+        storev(z_blocks + 2 * blk * stride + t0, __builtin_convertvector(z.re, FH));
+        storev(z_blocks + (2 * blk + 1) * stride + t0, __builtin_convertvector(z.im, FH));
+      }
+    }
     if constexpr (WD == 8) {
       // (re16, im16, re32, im32) of tone l and (re, im) of w^128 by in-register interleaves and
       // whole-vector stores (the scratch is padded to whole vectors of 8 tones) rather than 48
@@ -952,9 +1022,9 @@ struct SynthKernels {
   void (*fill_noise)(float*, float*, std::size_t, float, LaneRng&);
   void (*unit_phasors)(const double*, std::size_t, double*, double*);
   void (*small_phasors)(const double*, std::size_t, double*, double*);
-  void (*tone_steps)(const double*, const double*, std::size_t, float*, float*, float*, std::complex<double>*, float*,
-                     double*, std::size_t);
-  void (*add_tones)(float*, float*, std::size_t, const ToneView&, const std::uint32_t*, std::size_t);
+  void (*tone_steps)(const double*, const double*, const double*, const double*, std::size_t, std::size_t, float*,
+                     float*, float*, std::complex<double>*, float*, float*, std::size_t);
+  void (*add_tones)(float*, float*, std::size_t, const ToneView&, std::size_t, std::size_t);
   void (*add_tone_pn)(float*, float*, std::size_t, const ToneView&, std::size_t, const float*, const float*);
   std::size_t (*write_chirp)(cf32*, const float*, const float*, std::size_t, bool, float, float);
 };
@@ -969,18 +1039,21 @@ struct SynthKernels {
   attr void small_phasors_##suffix(const double* x, std::size_t n, double* re, double* im) {              \
     small_phasors_body<W>(x, n, re, im);                                                                  \
   }                                                                                                       \
-  attr void tone_steps_##suffix(const double* w_re, const double* w_im, std::size_t n, float* wk_re,      \
+  attr void tone_steps_##suffix(const double* w_re, const double* w_im, const double* z0_re,              \
+                                const double* z0_im, std::size_t n, std::size_t padded, float* wk_re,     \
                                 float* wk_im, float* hw, std::complex<double>* w_block, float* cheb_c,    \
-                                double* anchor, std::size_t stride) {                                     \
-    tone_steps_body<W>(w_re, w_im, n, wk_re, wk_im, hw, w_block, cheb_c, anchor, stride);                 \
+                                float* z_blocks, std::size_t stride) {                                    \
+    tone_steps_body<W>(w_re, w_im, z0_re, z0_im, n, padded, wk_re, wk_im, hw, w_block, cheb_c, z_blocks,  \
+                       stride);                                                                           \
   }                                                                                                       \
   attr void add_tones_##suffix(float* re, float* im, std::size_t padded, const ToneView& view,            \
-                               const std::uint32_t* idx, std::size_t n) {                                 \
-    add_tones_list<W>(re, im, padded, view, idx, n);                                                      \
+                               std::size_t first, std::size_t n) {                                        \
+    add_tones_list<W>(re, im, padded, view, first, n);                                                    \
   }                                                                                                       \
   attr void add_tone_pn_##suffix(float* re, float* im, std::size_t padded, const ToneView& view,          \
                                  std::size_t t, const float* pn_re, const float* pn_im) {                 \
-    add_tone_pn_body<W>(re, im, padded, view.z0[t], ToneSteps(view, t), pn_re, pn_im);                    \
+    add_tone_pn_body<W>(re, im, padded, std::complex<double>(view.z0_re[t], view.z0_im[t]),               \
+                        ToneSteps(view, t), pn_re, pn_im);                                                \
   }                                                                                                       \
   attr std::size_t write_chirp_##suffix(cf32* dst, const float* re, const float* im, std::size_t count,   \
                                         bool quantise, float lo, float hi) {                              \
@@ -1083,7 +1156,7 @@ ChirpTrainSynthesizer::ChirpTrainSynthesizer(const RadarConfig& config, KernelCh
   pn_im_.assign(padded_samples_, 0.0f);
 }
 
-void ChirpTrainSynthesizer::ToneScratch::reserve(std::size_t scatterers, std::size_t tones) {
+void ChirpTrainSynthesizer::ToneScratch::reserve(std::size_t scatterers, std::size_t tones, std::size_t blocks) {
   // Whole vectors of 8 doubles: the batched kernels read and write past the last element.
   scatterers = (scatterers + 7) / 8 * 8;
   tones = (tones + 7) / 8 * 8;
@@ -1106,14 +1179,14 @@ void ChirpTrainSynthesizer::ToneScratch::reserve(std::size_t scatterers, std::si
     ant_im.resize(tones);
     w_re.resize(tones);
     w_im.resize(tones);
-    z0.resize(tones);
+    z0_re.resize(tones);
+    z0_im.resize(tones);
     w_block.resize(tones);
     wk_re.resize(tones * kLanes);
     wk_im.resize(tones * kLanes);
     w16_w32.resize(tones * 4);
     cheb_c.resize(tones);
-    anchor.resize(tones * 6);
-    order.resize(tones);
+    z_blocks.resize(tones * 2 * blocks);
   }
 }
 
@@ -1230,7 +1303,7 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
   ToneScratch& ts = tones_;
   const std::size_t ntx = txs.size(), nrx = shape_.rx;
   const std::size_t tones_per_scatterer = nrx * ntx;
-  ts.reserve(total, total * tones_per_scatterer);
+  ts.reserve(total, total * tones_per_scatterer, (pad + kBlock - 1) / kBlock);
   const double beat_rad_per_m = -kTwoPi * slope_hz_per_s_ / (kSpeedOfLight_mps * fs_hz_);
   // Scatterers in blocks of kSetupBlock, in two passes per block: first the per-scatterer
   // quantities (norm, directions, amplitude: chains of square roots and divisions, independent from
@@ -1302,33 +1375,34 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
   k.small_phasors(ts.antenna_rad.data(), ntone, ts.ant_re.data(), ts.ant_im.data());
   // z0 = gain * carrier phasor, w = range beat * antenna phasor: the complex products written out
   // as (ac - bd, ad + bc), which is what std::complex's operator* computes for finite operands
-  // (it only adds a NaN recovery path, which kept the loop scalar), so the same bits.
+  // (it only adds a NaN recovery path, which kept the loop scalar), so the same bits. From here on
+  // the tones are in row order, (rx, scatterer, tx), so that each RX row's tones are contiguous:
+  // tone (sc, r, x) of the phase passes above becomes r * row_tones + sc * ntx + x. (Element-wise
+  // values: the order changes no bit.)
+  const std::size_t row_tones = nsc * ntx;
   for (std::size_t sc = 0, t = 0; sc < nsc; ++sc) {
     const double g_re = ts.gain[sc].real(), g_im = ts.gain[sc].imag();
     const double b_re = ts.beat_re[sc], b_im = ts.beat_im[sc];
     for (std::size_t j = 0; j < tones_per_scatterer; ++j, ++t) {
+      const std::size_t row_t = (j / ntx) * row_tones + sc * ntx + j % ntx;
       const double c_re = ts.ph_re[t], c_im = ts.ph_im[t];
-      ts.z0[t] = std::complex<double>(g_re * c_re - g_im * c_im, g_re * c_im + g_im * c_re);
+      ts.z0_re[row_t] = g_re * c_re - g_im * c_im;
+      ts.z0_im[row_t] = g_re * c_im + g_im * c_re;
       const double a_re = ts.ant_re[t], a_im = ts.ant_im[t];
-      ts.w_re[t] = b_re * a_re - b_im * a_im;
-      ts.w_im[t] = b_re * a_im + b_im * a_re;
+      ts.w_re[row_t] = b_re * a_re - b_im * a_im;
+      ts.w_im[row_t] = b_re * a_im + b_im * a_re;
     }
   }
-  const std::size_t anchor_stride = ts.carrier_cycles.size();  // the tone capacity (reserve)
-  k.tone_steps(ts.w_re.data(), ts.w_im.data(), ntone, ts.wk_re.data(), ts.wk_im.data(), ts.w16_w32.data(),
-               ts.w_block.data(), ts.cheb_c.data(), ts.anchor.data(), anchor_stride);
-  const ToneView view{ts.wk_re.data(), ts.wk_im.data(), ts.w16_w32.data(), ts.w_block.data(), ts.z0.data(),
-                      ts.cheb_c.data(), ts.anchor.data(), anchor_stride};
+  const std::size_t stride = ts.carrier_cycles.size();  // the tone capacity (reserve)
+  k.tone_steps(ts.w_re.data(), ts.w_im.data(), ts.z0_re.data(), ts.z0_im.data(), ntone, pad, ts.wk_re.data(),
+               ts.wk_im.data(), ts.w16_w32.data(), ts.w_block.data(), ts.cheb_c.data(), ts.z_blocks.data(), stride);
+  const ToneView view{ts.wk_re.data(), ts.wk_im.data(), ts.w16_w32.data(), ts.w_block.data(), ts.z0_re.data(),
+                      ts.z0_im.data(),  ts.cheb_c.data(), ts.z_blocks.data(),  stride};
 
   if (!opt.phase_noise) {
-    // Every RX row gets its tones in the order (scatterer, tx), several recurrences per pass.
-    for (std::size_t r = 0; r < nrx; ++r) {
-      std::size_t count = 0;
-      for (std::size_t sc = 0; sc < nsc; ++sc)
-        for (std::size_t x = 0; x < ntx; ++x)
-          ts.order[count++] = static_cast<std::uint32_t>(sc * tones_per_scatterer + r * ntx + x);
-      k.add_tones(acc_re_.data() + r * pad, acc_im_.data() + r * pad, pad, view, ts.order.data(), count);
-    }
+    // Every RX row gets its tones in the order (scatterer, tx).
+    for (std::size_t r = 0; r < nrx; ++r)
+      k.add_tones(acc_re_.data() + r * pad, acc_im_.data() + r * pad, pad, view, r * row_tones, row_tones);
   } else {
     for (std::size_t sc = 0; sc < nsc; ++sc) {
       const double range = ts.range_m[sc];
@@ -1352,7 +1426,7 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
       }
       for (std::size_t r = 0; r < nrx; ++r) {
         for (std::size_t x = 0; x < ntx; ++x) {
-          const std::size_t t = sc * tones_per_scatterer + r * ntx + x;
+          const std::size_t t = r * row_tones + sc * ntx + x;
           k.add_tone_pn(acc_re_.data() + r * pad, acc_im_.data() + r * pad, pad, view, t, pn_re_.data(),
                         pn_im_.data());
         }

@@ -38,8 +38,9 @@
 // (steps of 16 samples), restarted from double in the middle of every 128-sample block: every
 // sample is within 2e-6 of the amplitude of the formula (derived bound 1.67e-6; synthesizer.cpp). The double-precision setup of a chirp (carrier and beat phasors
 // from a table and short series, the w^k product trees) is batched over all its tones (scatterer x
-// RX x TX) and vectorised across them; each RX row then receives its tones up to four at a time in one
-// pass (same sums in the same order as one at a time). The recurrences, the float complex products
+// RX x TX) and vectorised across them; each RX row then receives its tones block by block (on
+// AVX-512 all of them in one pass over a block held in registers; same sums in the same order as
+// one at a time). The recurrences, the float complex products
 // and the noise's polynomials use fused multiply-adds. AVX-512 or AVX2 (+FMA) clones of the kernels are used when the
 // CPU has them; they give bit-identical cubes to the baseline-ISA kernels (which call the correctly
 // rounded fmaf), so a seed gives the same cube on every x86-64 CPU.
@@ -163,14 +164,15 @@ class ChirpTrainSynthesizer {
     // per tone
     std::vector<double> carrier_cycles, antenna_rad;  ///< f_a tau;  -2 pi S (p.u_beat) / (c fs)
     std::vector<double> ph_re, ph_im, ant_re, ant_im;  ///< exp(j 2 pi f_a tau); exp(j antenna_rad)
+    // per tone in row order (rx, scatterer, tx) from here on: each RX row's tones are contiguous
     std::vector<double> w_re, w_im;                    ///< beat step w of the tone
-    std::vector<std::complex<double>> z0, w_block;     ///< first sample; w^128
+    std::vector<double> z0_re, z0_im;                  ///< first sample (planes)
+    std::vector<std::complex<double>> w_block;         ///< w^128
     AlignedVector<float> wk_re, wk_im;          ///< w^k, k < 16, in float: 16 per tone
     AlignedVector<float> w16_w32;               ///< w^16 and w^32 in float (re, im, re, im) per tone
     AlignedVector<float> cheb_c;                ///< 2 Re(w^16) in float (three-term recurrence), per tone
-    std::vector<double> anchor;                 ///< w^16, w^32, w^48 in double: 6 planes (k, re/im) of `tones` each
-    std::vector<std::uint32_t> order;           ///< tones of one RX channel, in summation order
-    void reserve(std::size_t scatterers, std::size_t tones);
+    AlignedVector<float> z_blocks;              ///< float anchor of each 128-sample block: planes (block, re/im) of `tones`
+    void reserve(std::size_t scatterers, std::size_t tones, std::size_t blocks);
   };
   ToneScratch tones_;
 };
