@@ -25,6 +25,12 @@ using tracking::RadarMeasurement;
 using tracking::TrackStatus;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Prior sigma of the target's vertical velocity (m/s), of the cue and of every re-initiation from
+// detections alike: it is about the target (drones of interest hold their altitude, the simulated one
+// flies level; TrackerSettings::vertical_motion_noise_m2_per_s3), not about how the track started. It
+// fits the tracker's altitude band: 0.3 m/s moves a coasting track 4.5 m over the 15 s of lost_after_s,
+// inside the 0..35 m band, where tracker.init_speed_sigma_mps (5 m/s) would move it 75 m.
+constexpr double kTargetVerticalSpeedSigma_mps = 0.3;
 
 struct Node {
   int id = 0;
@@ -97,6 +103,7 @@ tracking::TrackerConfig tracker_config(const Scenario& s) {
   c.history_s = std::max(5.0, (s.network.hop_limit * s.network.slots_per_hop + 2) * s.time.slot_s);
   c.init_window_s = std::max(1.0, s.network.slots_per_hop * s.time.slot_s);
   c.init_speed_sigma_mps = s.tracker.init_speed_sigma_mps;
+  c.init_vertical_speed_sigma_mps = kTargetVerticalSpeedSigma_mps;
   c.min_altitude_m = s.tracker.altitude_band_m[0];
   c.max_altitude_m = s.tracker.altitude_band_m[1];
   c.lost_after_s = s.tracker.lost_after_s;
@@ -178,7 +185,7 @@ RunResult simulate_run(const Scenario& s, const World& world, const NetworkUnder
     std::mt19937_64 cue_rng(mix_seed(run_seed, 3));
     std::normal_distribution<double> g(0.0, 1.0);
     const double sp = s.tracker.cue_position_sigma_m;
-    const double sv = s.target.speed_mps / std::sqrt(2.0), svz = 0.3;
+    const double sv = s.target.speed_mps / std::sqrt(2.0), svz = kTargetVerticalSpeedSigma_mps;
     cue_P.diagonal() << sp * sp, sp * sp, sp * sp, sv * sv, sv * sv, svz * svz;
     cue_x.head<3>() = truth.front().position_m;
     cue_x.tail<3>().setZero();

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -496,6 +498,64 @@ TEST(Tracker, TrackKeptAliveByOneGatingSensorIsLostWhenHalfTheFramesMissTheGate)
   EXPECT_EQ(tr.estimate().status, TrackStatus::kConfirmed);
   // 20 cm: ~10 sigma of a four-range fix with 2 cm ranges at these geometries (a loose bound).
   EXPECT_LT((tr.estimate().x.head<3>() - truth.back().head<3>()).norm(), 0.2);
+}
+
+// The initiation prior's velocity covariance is diag(sh^2, sh^2, sz^2): init_speed_sigma_mps
+// horizontally, init_vertical_speed_sigma_mps vertically (an altitude-holding target climbs far slower
+// than it flies). It is what a track initiated from one range + bearing detection starts with (the fix
+// has no velocity, so the velocity block is the prior itself, uncorrelated with the position) and what
+// a lost track's velocity reverts to. NaN keeps the isotropic prior. Exact: nothing updates the
+// velocity between the fix (or the loss) and the step that reports it.
+TEST(Tracker, InitiationAndLossUseTheVerticalVelocityPrior) {
+  const auto truth = truth_track(12, 0.05, 111);
+  test::Gaussian g(112);
+  const test::Sigmas sig{1.0, 0.02, 0.05};
+  const SensorState radar = four_radars()[0];
+  TrackerConfig c = config_for(0.05);
+  c.init_speed_sigma_mps = 5.0;
+  c.init_vertical_speed_sigma_mps = 0.3;
+  Eigen::Matrix3d expected = Eigen::Vector3d(25.0, 25.0, 0.09).asDiagonal();
+  auto velocity_block_is = [](const TrackEstimate& e, const Eigen::Matrix3d& P_vv) {
+    EXPECT_LT((e.P.bottomRightCorner<3, 3>() - P_vv).norm(), 1e-12 * P_vv.norm());
+    EXPECT_EQ((e.P.topRightCorner<3, 3>().norm()), 0.0);
+    EXPECT_EQ(e.x.tail<3>().norm(), 0.0);  // zero-mean prior
+  };
+  {
+    Tracker tr(c);
+    tr.add(test::measure(truth[0], radar, 0, 0.0, kRangeBit | kBearingBits, sig, g));
+    const TrackEstimate& e = tr.step(0.0);
+    ASSERT_EQ(e.status, TrackStatus::kTentative);
+    velocity_block_is(e, expected);
+  }
+  {
+    // Lost by missed steps (the cue 60 m off, as in TrackThatLeftItsCovariance... above): at the step
+    // of the loss the estimate is the last position with the prior velocity.
+    Tracker tr(c);
+    StateVector wrong = truth[0];
+    wrong(0) += 60.0;
+    ASSERT_TRUE(tr.start_from_cue(wrong, StateMatrix::Identity(), 0.0));
+    int lost_at = -1;
+    for (int k = 1; k < 4 && lost_at < 0; ++k) {
+      tr.add(test::measure(truth[k], radar, 0, k * kDt, kRangeBit | kBearingBits, sig, g));
+      const TrackEstimate& e = tr.step(k * kDt);
+      if (e.status == TrackStatus::kLost) {
+        lost_at = k;
+        velocity_block_is(e, expected);
+      }
+    }
+    EXPECT_EQ(lost_at, 3);
+  }
+  {
+    c.init_vertical_speed_sigma_mps = std::numeric_limits<double>::quiet_NaN();  // isotropic
+    Tracker tr(c);
+    tr.add(test::measure(truth[0], radar, 0, 0.0, kRangeBit | kBearingBits, sig, g));
+    velocity_block_is(tr.step(0.0), 25.0 * Eigen::Matrix3d::Identity());
+  }
+  for (const double bad : {0.0, -0.3, std::numeric_limits<double>::infinity()}) {
+    c.init_vertical_speed_sigma_mps = bad;
+    EXPECT_NE(c.check().find("init_vertical_speed_sigma_mps"), std::string::npos) << bad;
+    EXPECT_THROW(Tracker{c}, std::invalid_argument) << bad;
+  }
 }
 
 // Range-only initiation with relayed (one step late) ranges: the newest frames of the sensors mix

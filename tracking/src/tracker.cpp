@@ -61,6 +61,9 @@ std::string TrackerConfig::check() const {
   else if (!(init_window_s >= 0.0) || !std::isfinite(init_window_s)) bad("init_window_s", init_window_s, "finite and >= 0");
   else if (!(init_speed_sigma_mps > 0.0) || !std::isfinite(init_speed_sigma_mps))
     bad("init_speed_sigma_mps", init_speed_sigma_mps, "finite and > 0");
+  else if (!std::isnan(init_vertical_speed_sigma_mps) &&
+           (!(init_vertical_speed_sigma_mps > 0.0) || !std::isfinite(init_vertical_speed_sigma_mps)))
+    bad("init_vertical_speed_sigma_mps", init_vertical_speed_sigma_mps, "NaN (same as init_speed_sigma_mps) or finite and > 0");
   else if (!std::isfinite(init_altitude_hint_m)) bad("init_altitude_hint_m", init_altitude_hint_m, "finite");
   else if (!(init_altitude_sigma_m > 0.0) || !std::isfinite(init_altitude_sigma_m))
     bad("init_altitude_sigma_m", init_altitude_sigma_m, "finite and > 0");
@@ -460,9 +463,15 @@ void Tracker::push_checkpoint() {
   cp.book = book_;
 }
 
+Eigen::Matrix3d Tracker::velocity_prior_covariance() const {
+  const double sh = config_.init_speed_sigma_mps;
+  const double sz = std::isnan(config_.init_vertical_speed_sigma_mps) ? sh : config_.init_vertical_speed_sigma_mps;
+  return Eigen::Vector3d(sh * sh, sh * sh, sz * sz).asDiagonal();
+}
+
 void Tracker::coast_from_last_position() {
   // A lost track's velocity is not to be trusted (it is what let the estimate leave): revert it to
-  // the initiation prior (zero mean, init_speed_sigma_mps per axis, uncorrelated with the position),
+  // the initiation prior (zero mean, velocity_prior_covariance(), uncorrelated with the position),
   // so the coasting estimate stays where the target was last known and its covariance grows with the
   // prior speed, instead of flying off along a wrong velocity.
   StateVector x = filter_.state();
@@ -470,8 +479,7 @@ void Tracker::coast_from_last_position() {
   x.tail<3>().setZero();
   P.topRightCorner<3, 3>().setZero();
   P.bottomLeftCorner<3, 3>().setZero();
-  P.bottomRightCorner<3, 3>() =
-      config_.init_speed_sigma_mps * config_.init_speed_sigma_mps * Eigen::Matrix3d::Identity();
+  P.bottomRightCorner<3, 3>() = velocity_prior_covariance();
   filter_.initialize(x, P, filter_.time_s());
 }
 
@@ -524,7 +532,7 @@ void Tracker::try_initiate(double now_s) {
   const double t_newest = init_buffer_.back().z.time_s;
   std::erase_if(init_buffer_, [&](const Entry& e) { return e.z.time_s < t_newest - config_.init_window_s; });
 
-  const double sv2 = config_.init_speed_sigma_mps * config_.init_speed_sigma_mps;
+  const Eigen::Matrix3d P_vv = velocity_prior_covariance();
   struct Candidate {
     StateVector x;
     StateMatrix P;
@@ -550,14 +558,14 @@ void Tracker::try_initiate(double now_s) {
       c.used.push_back(e->order);
     }
     // The fix treats its measurements as simultaneous: widen it by how far the target can move over
-    // their time spread at the prior speed.
+    // their time spread at the prior velocity (per axis: a level target's fix widens little vertically).
     const double spread = t_max - t_min;
     c.t0 = t_max;
     c.x = StateVector::Zero();
     c.x.head<3>() = fix.position_m;
     c.P = StateMatrix::Zero();
-    c.P.topLeftCorner<3, 3>() = fix.covariance_m2 + sv2 * spread * spread * Eigen::Matrix3d::Identity();
-    c.P.bottomRightCorner<3, 3>() = sv2 * Eigen::Matrix3d::Identity();
+    c.P.topLeftCorner<3, 3>() = fix.covariance_m2 + spread * spread * P_vv;
+    c.P.bottomRightCorner<3, 3>() = P_vv;
     c.chi2 = fix.residual_chi2;
     c.support = 0;
     for (const Entry& e : init_buffer_) {

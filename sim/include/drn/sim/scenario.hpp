@@ -207,7 +207,9 @@ struct TrackerSettings {
   /// and the networks (paired). false: every track starts from detections.
   bool cued_start = true;
   double cue_position_sigma_m = 10.0;  ///< chosen: a coarse detection-stage fix
-  double init_speed_sigma_mps = 5.0;   ///< prior sigma of each velocity component at an initiation from detections
+  /// Prior sigma of each horizontal velocity component at an initiation from detections (vertically
+  /// the cue's 0.3 m/s: an altitude-holding target, see kTargetVerticalSpeedSigma_mps in simulation.cpp).
+  double init_speed_sigma_mps = 5.0;
   /// Altitude band the tracker assumes for the target (m), enforced as an inequality constraint (see
   /// tracking::TrackerConfig::max_altitude_m). Chosen: the drones of interest hide in the streets,
   /// between the ground and the UAVs' flight layer (uavs.min_altitude_m); this removes the mirror

@@ -17,7 +17,8 @@
 // the position uncertainty above max_position_sigma_m, or drop_after_missed_steps steps in which at
 // least half of the frames missed the gate) -> re-initiated from fresh detections. A lost track coasts
 // from its last position with its velocity reverted to the initiation prior (its estimate stays where
-// the target was last known). reported_estimate() is what the node reports: confirmed or coasting,
+// the target was last known; the velocity prior is init_speed_sigma_mps horizontally,
+// init_vertical_speed_sigma_mps vertically). reported_estimate() is what the node reports: confirmed or coasting,
 // never tentative.
 //
 // Delayed measurements: the tracker keeps a short history, a checkpoint (time, state, covariance,
@@ -70,7 +71,12 @@ struct TrackerConfig {
   int max_history_measurements = 2048;  ///< capacity of the stored accepted measurements
   int max_pending_measurements = 4096;  ///< capacity of the queue between add() and step()
   double init_window_s = 1.0;       ///< detections combined for an initiation are at most this far apart
-  double init_speed_sigma_mps = 5.0;  ///< prior std of each velocity component at initiation
+  double init_speed_sigma_mps = 5.0;  ///< prior std of each horizontal velocity component at initiation
+  /// Prior std of the vertical velocity at initiation (m/s); NaN: init_speed_sigma_mps (isotropic).
+  /// Targets that hold their altitude climb far slower than they fly: the prior is about the target
+  /// class, not the fix (a fix has no velocity). It also sets the vertical velocity a lost track
+  /// coasts with, and widens an initiation fix vertically over the time spread of its measurements.
+  double init_vertical_speed_sigma_mps = std::numeric_limits<double>::quiet_NaN();
   double init_altitude_hint_m = 20.0;  ///< picks the mirror root of a coplanar multilateration, and is
                                        ///< the height prior of an azimuth-only initiation
   double init_altitude_sigma_m = 30.0; ///< std of that height prior (azimuth-only initiation)
@@ -221,6 +227,9 @@ class Tracker {
   void refresh_estimate();
   void remember_coast();  ///< stores the filter's (lost, coasting) state as the reported fall-back
   double gate_threshold(int dim) const { return gate_[static_cast<std::size_t>(dim)]; }
+  /// The initiation prior's velocity covariance: diag(sh^2, sh^2, sz^2) (init_speed_sigma_mps,
+  /// init_vertical_speed_sigma_mps).
+  Eigen::Matrix3d velocity_prior_covariance() const;
 
   TrackerConfig config_;
   ImmFilter filter_;
