@@ -1,5 +1,6 @@
 include(GoogleTest)
 find_package(GTest REQUIRED)
+add_subdirectory(support)
 add_subdirectory(data)
 add_subdirectory(image)
 add_subdirectory(dsp)

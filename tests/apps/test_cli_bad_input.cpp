@@ -5,11 +5,9 @@
 // and leave the output directory as it was. Each command stops at its checks, so the suite takes
 // about a second (the commands that run anything use 2 runs of a 6-slot scenario).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -18,14 +16,14 @@
 #include <string>
 #include <vector>
 
+#include "run_drn.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code;
-  std::string out;  ///< stdout and stderr
-};
+using drn::test::Args;
+using drn::test::DrnRun;
 
 class CliBadInput : public ::testing::Test {
  protected:
@@ -34,20 +32,17 @@ class CliBadInput : public ::testing::Test {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
-  // Runs drn from the repository root under a 60 s limit and a 200 MB limit per written file: a hang
-  // (as --snr-step 1e-300 was) fails the test with code 124 instead of stalling the suite, and a
+  // Runs drn from the repository root under a 60 s limit and a 102.4 MB limit per written file: a
+  // hang (as --snr-step 1e-300 was) fails the test with code 124 instead of stalling the suite, and a
   // regression of the disk-space check dies of SIGXFSZ instead of filling the disk (the previous
-  // build wrote 52 GB in 60 s for --frames 10000000).
-  Result drn(const std::string& args) const {
-    const fs::path log = dir_ / ".log";
-    const std::string cmd = "cd " + std::string(DRN_SOURCE_DIR) + " && ulimit -f 200000 && timeout 60 " + std::string(DRN_BINARY_DIR) +
-                            "/apps/drn " + args + " > " + log.string() + " 2>&1";
-    const int status = std::system(cmd.c_str());
-    std::ifstream f(log);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    fs::remove(log);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+  // build wrote 52 GB in 60 s for --frames 10000000). (The limit is what `ulimit -f 200000` set
+  // under /bin/sh, dash, which counts 512-byte blocks.) Output: stdout and stderr interleaved.
+  static DrnRun drn(const Args& args) {
+    ::drn::test::RunOptions options;
+    options.working_dir = DRN_SOURCE_DIR;
+    options.timeout_s = 60;
+    options.max_file_bytes = 200000 * 512;
+    return ::drn::test::run_drn(args, options);
   }
   std::string p(const std::string& name) const { return (dir_ / name).string(); }
   std::vector<std::string> entries(const fs::path& d) const {
@@ -76,7 +71,7 @@ class CliBadInput : public ::testing::Test {
 
 #define EXPECT_REFUSED(r, needle)                                                                    \
   do {                                                                                               \
-    EXPECT_EQ((r).code, 2) << (r).out;                                                               \
+    EXPECT_EQ((r).exit_code, 2) << (r).out;                                                          \
     EXPECT_NE((r).out.find(needle), std::string::npos) << "expected '" << (needle) << "' in: " << (r).out; \
   } while (0)
 
@@ -104,18 +99,18 @@ const char* const kScene = "scenes/default.json";
 // the disk filled it.
 TEST_F(CliBadInput, SynthRefusesCollidingOutputsBeforeWriting) {
   fs::copy_file(std::string(DRN_SOURCE_DIR) + "/" + kRadar, dir_ / "r.cfg");
-  const std::string synth = std::string("synth --scene ") + kScene + " --frames 1 ";
+  const Args synth = {"synth", "--scene", kScene, "--frames", "1"};
   fs::create_directories(dir_ / "d.npy");
   fs::create_directories(dir_ / "c.cfg");
-  const std::vector<std::pair<std::string, std::string>> cases = {
-      {"--radar " + p("r.cfg") + " --out " + p("c2.npy") + " --truth " + p("r.cfg"), "would destroy the input"},
-      {"--radar " + p("r.cfg") + " --out " + p("d.npy"), "is a directory"},
-      {"--radar " + p("r.cfg") + " --out " + p("c.npy"), "c.cfg' is a directory"},
-      {"--radar " + p("r.cfg") + " --out " + p("e.npy") + " --truth " + p("e.npy"), "expected a separate file"},
-      {"--radar " + p("r.cfg") + " --out " + p("f.npy") + " --seed -1", "--seed"},
+  const std::vector<std::pair<Args, std::string>> cases = {
+      {{"--radar", p("r.cfg"), "--out", p("c2.npy"), "--truth", p("r.cfg")}, "would destroy the input"},
+      {{"--radar", p("r.cfg"), "--out", p("d.npy")}, "is a directory"},
+      {{"--radar", p("r.cfg"), "--out", p("c.npy")}, "c.cfg' is a directory"},
+      {{"--radar", p("r.cfg"), "--out", p("e.npy"), "--truth", p("e.npy")}, "expected a separate file"},
+      {{"--radar", p("r.cfg"), "--out", p("f.npy"), "--seed", "-1"}, "--seed"},
   };
   for (const auto& [args, needle] : cases) {
-    const Result r = drn(synth + args);
+    const DrnRun r = drn(synth + args);
     EXPECT_REFUSED(r, needle);
     EXPECT_EQ(entries(dir_), (std::vector<std::string>{"c.cfg", "d.npy", "r.cfg"})) << args;
   }
@@ -125,8 +120,7 @@ TEST_F(CliBadInput, SynthRefusesCollidingOutputsBeforeWriting) {
   EXPECT_EQ(first.rfind("% drn default radar", 0), 0u) << "the radar file was overwritten: " << first;
   // 10^7 frames of the default radar are 31 TB (8 bytes x 393216 samples each): more than any test
   // machine's free space, refused before the first frame.
-  EXPECT_REFUSED(drn(std::string("synth --radar ") + kRadar + " --scene " + kScene + " --out " + p("big.npy") +
-                     " --frames 10000000"),
+  EXPECT_REFUSED(drn({"synth", "--radar", kRadar, "--scene", kScene, "--out", p("big.npy"), "--frames", "10000000"}),
                  "MB free");
   EXPECT_FALSE(fs::exists(dir_ / "big.npy.partial"));
 }
@@ -137,13 +131,13 @@ TEST_F(CliBadInput, NonFiniteSamplesAndEmptyCapturesAreRefused) {
   write_npy(dir_ / "nan.npy", 1, std::numeric_limits<float>::quiet_NaN());
   write_npy(dir_ / "inf.npy", 1, std::numeric_limits<float>::infinity());
   write_npy(dir_ / "empty.npy", 0, 0.0f);
-  const std::string radar = std::string(" --radar ") + kRadar;
+  const Args radar = {"--radar", kRadar};
   fs::create_directories(dir_ / "out");
-  EXPECT_REFUSED(drn("convert " + p("nan.npy") + " " + p("out/n.bin") + radar), "frame 0: sample 0 has I = nan");
-  EXPECT_REFUSED(drn("convert " + p("inf.npy") + " " + p("out/i.npy") + radar), "expected finite ADC values");
-  EXPECT_REFUSED(drn("convert " + p("empty.npy") + " " + p("out/e.bin") + radar), "holds no frames");
+  EXPECT_REFUSED(drn(Args{"convert", p("nan.npy"), p("out/n.bin")} + radar), "frame 0: sample 0 has I = nan");
+  EXPECT_REFUSED(drn(Args{"convert", p("inf.npy"), p("out/i.npy")} + radar), "expected finite ADC values");
+  EXPECT_REFUSED(drn(Args{"convert", p("empty.npy"), p("out/e.bin")} + radar), "holds no frames");
   for (const char* in : {"nan.npy", "inf.npy"}) {
-    EXPECT_REFUSED(drn("process " + p(in) + radar + " --out " + p("out") + " --fft-plan estimate --threads 1"),
+    EXPECT_REFUSED(drn(Args{"process", p(in)} + radar + Args{"--out", p("out"), "--fft-plan", "estimate", "--threads", "1"}),
                    "frame 0: the frame's range-Doppler map has 32768 of 32768 cells NaN or infinite");
   }
   EXPECT_TRUE(fs::is_empty(dir_ / "out"));
@@ -157,18 +151,18 @@ TEST_F(CliBadInput, SimulateChecksItsFilesAndNumbersBeforeRunning) {
   const std::string sc = short_scenario();
   std::ofstream(dir_ / "afile") << "x";
   fs::create_directories(dir_ / "o" / "scene.png");
-  const std::string run = "simulate --scenario " + sc + " --runs 2 --threads 1 ";
-  EXPECT_REFUSED(drn(run + "--out " + p("afile")), "exists and is not a directory");
-  EXPECT_REFUSED(drn(run + "--out " + p("o")), "scene.png' is a directory");
+  const Args run = {"simulate", "--scenario", sc, "--runs", "2", "--threads", "1"};
+  EXPECT_REFUSED(drn(run + Args{"--out", p("afile")}), "exists and is not a directory");
+  EXPECT_REFUSED(drn(run + Args{"--out", p("o")}), "scene.png' is a directory");
   EXPECT_EQ(entries(dir_ / "o"), std::vector<std::string>{"scene.png"});  // nothing else written
-  EXPECT_REFUSED(drn("simulate --scenario " + sc + " --runs 2 --threads -1 --out " + p("t")), "--threads -1");
-  EXPECT_REFUSED(drn(run + "--seed -5 --out " + p("t")), "--seed");
-  EXPECT_REFUSED(drn("simulate --scenario " + sc + " --runs 1000000000 --out " + p("t")), "expected 1..100000");
-  EXPECT_REFUSED(drn("simulate --scenario " + dir_.string() + " --out " + p("t")), "is a directory; expected a file");
-  EXPECT_REFUSED(drn(run + "--networks fixed,fixed --out " + p("t")), "named twice");
+  EXPECT_REFUSED(drn({"simulate", "--scenario", sc, "--runs", "2", "--threads", "-1", "--out", p("t")}), "--threads -1");
+  EXPECT_REFUSED(drn(run + Args{"--seed", "-5", "--out", p("t")}), "--seed");
+  EXPECT_REFUSED(drn({"simulate", "--scenario", sc, "--runs", "1000000000", "--out", p("t")}), "expected 1..100000");
+  EXPECT_REFUSED(drn({"simulate", "--scenario", dir_.string(), "--out", p("t")}), "is a directory; expected a file");
+  EXPECT_REFUSED(drn(run + Args{"--networks", "fixed,fixed", "--out", p("t")}), "named twice");
   EXPECT_FALSE(fs::exists(dir_ / "t"));
-  const Result ok = drn(run + "--tracks 0 --out " + p("ok"));
-  ASSERT_EQ(ok.code, 0) << ok.out;
+  const DrnRun ok = drn(run + Args{"--tracks", "0", "--out", p("ok")});
+  ASSERT_EQ(ok.exit_code, 0) << ok.out;
   EXPECT_EQ(entries(dir_ / "ok"), (std::vector<std::string>{"runs.csv", "scene.png", "summary.json"}));
 }
 
@@ -178,14 +172,14 @@ TEST_F(CliBadInput, ReproduceAndDemoChecksBeforeRunning) {
   const std::string sc = short_scenario();
   std::ofstream(dir_ / "afile") << "x";
   fs::create_directories(dir_ / "r" / "table1.md");
-  EXPECT_REFUSED(drn("reproduce table1 --runs 2 --threads 1 --scenario " + sc + " --out " + p("r")),
+  EXPECT_REFUSED(drn({"reproduce", "table1", "--runs", "2", "--threads", "1", "--scenario", sc, "--out", p("r")}),
                  "table1.md' is a directory");
   EXPECT_EQ(entries(dir_ / "r"), std::vector<std::string>{"table1.md"});
-  EXPECT_REFUSED(drn("reproduce table1 --runs 2 --threads -4 --scenario " + sc + " --out " + p("r2")), "--threads -4");
-  EXPECT_REFUSED(drn("reproduce fig4 --runs 2 --scenario " + sc + " --out " + p("afile")), "not a directory");
-  EXPECT_REFUSED(drn("demo --capture --frames 1 --out " + p("afile")), "not a directory");
-  EXPECT_REFUSED(drn("demo --capture --study modes --out " + p("d")), "exclude each other");
-  EXPECT_REFUSED(drn("demo --capture --scenario " + sc + " --out " + p("d")), "only by --study modes");
+  EXPECT_REFUSED(drn({"reproduce", "table1", "--runs", "2", "--threads", "-4", "--scenario", sc, "--out", p("r2")}), "--threads -4");
+  EXPECT_REFUSED(drn({"reproduce", "fig4", "--runs", "2", "--scenario", sc, "--out", p("afile")}), "not a directory");
+  EXPECT_REFUSED(drn({"demo", "--capture", "--frames", "1", "--out", p("afile")}), "not a directory");
+  EXPECT_REFUSED(drn({"demo", "--capture", "--study", "modes", "--out", p("d")}), "exclude each other");
+  EXPECT_REFUSED(drn({"demo", "--capture", "--scenario", sc, "--out", p("d")}), "only by --study modes");
   EXPECT_FALSE(fs::exists(dir_ / "r2"));
   EXPECT_FALSE(fs::exists(dir_ / "d"));
 }
@@ -195,15 +189,15 @@ TEST_F(CliBadInput, ReproduceAndDemoChecksBeforeRunning) {
 // --blades with a bird was ignored, and a --plot in a missing directory failed after the sweep CSV
 // had been written.
 TEST_F(CliBadInput, MicroDopplerSnrsSweepsAndOutputs) {
-  const std::string eval = "microdoppler eval --model models/microdoppler_rtrees.yml.gz --dwells 4 ";
-  EXPECT_REFUSED(drn(eval + "--snr-sweep " + p("a.csv") + " --snr-min 0 --snr-max 1 --snr-step 1e-300"), "--snr-step");
-  EXPECT_REFUSED(drn(eval + "--snr-sweep " + p("b.csv") + " --snr-max inf"), "--snr-max inf");
-  EXPECT_REFUSED(drn(eval + "--snr-sweep " + p("c.csv") + " --snr-min nan"), "--snr-min nan");
-  EXPECT_REFUSED(drn(eval + "--snr-db nan"), "--snr-db nan: expected a finite number");
-  EXPECT_REFUSED(drn(eval + "--snr-sweep " + p("d.csv") + " --snr-min 0 --snr-max 0 --plot " + p("nodir/p.png")),
+  const Args eval = {"microdoppler", "eval", "--model", "models/microdoppler_rtrees.yml.gz", "--dwells", "4"};
+  EXPECT_REFUSED(drn(eval + Args{"--snr-sweep", p("a.csv"), "--snr-min", "0", "--snr-max", "1", "--snr-step", "1e-300"}), "--snr-step");
+  EXPECT_REFUSED(drn(eval + Args{"--snr-sweep", p("b.csv"), "--snr-max", "inf"}), "--snr-max inf");
+  EXPECT_REFUSED(drn(eval + Args{"--snr-sweep", p("c.csv"), "--snr-min", "nan"}), "--snr-min nan");
+  EXPECT_REFUSED(drn(eval + Args{"--snr-db", "nan"}), "--snr-db nan: expected a finite number");
+  EXPECT_REFUSED(drn(eval + Args{"--snr-sweep", p("d.csv"), "--snr-min", "0", "--snr-max", "0", "--plot", p("nodir/p.png")}),
                  "does not exist");
-  EXPECT_REFUSED(drn("microdoppler synth --class bird --blades 3 --out " + p("b.npy")), "--blades applies to --class drone");
-  EXPECT_REFUSED(drn("microdoppler synth --class drone --snr-db 1000 --out " + p("s.npy")), "--snr-db 1000");
+  EXPECT_REFUSED(drn({"microdoppler", "synth", "--class", "bird", "--blades", "3", "--out", p("b.npy")}), "--blades applies to --class drone");
+  EXPECT_REFUSED(drn({"microdoppler", "synth", "--class", "drone", "--snr-db", "1000", "--out", p("s.npy")}), "--snr-db 1000");
   EXPECT_TRUE(entries(dir_).empty()) << entries(dir_).front();
 }
 

@@ -2,17 +2,18 @@
 // order), to .npy and back, compared byte for byte with what the formats prescribe; bad input gives
 // exit code 2 and leaves no output file.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdlib>
 #include <cstring>
 #include <random>
 
+#include "run_drn.hpp"
 #include "test_capture_util.hpp"
 
 namespace drn {
 namespace {
 
+using test::Args;
+using test::run_drn;
 using test::ScratchDir;
 
 // 4 loops, 2 slots (TX0, TX1), 4 RX, 16 samples; SampleSwap 0 (I first), complex 2-lane.
@@ -31,12 +32,6 @@ constexpr const char* kCfg =
     "frameCfg 0 1 4 0 100 1 0\n"
     "sensorStart\n";
 constexpr std::size_t kL = 4, kM = 2, kR = 4, kN = 16, kFrame = kL * kM * kR * kN;
-
-int run(const std::string& args) {
-  const std::string cmd = std::string(DRN_BINARY_DIR "/apps/drn ") + args + " >/dev/null 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 
 struct Fixture {
   ScratchDir dir{"cli"};
@@ -67,7 +62,7 @@ struct Fixture {
 
 TEST(ConvertCli, BinToNpyAndBackIsExact) {
   Fixture fx;
-  ASSERT_EQ(run("convert " + fx.p("in.bin") + " " + fx.p("out.npy") + " --radar " + fx.p("radar.cfg")), 0);
+  ASSERT_EQ(run_drn({"convert", fx.p("in.bin"), fx.p("out.npy"), "--radar", fx.p("radar.cfg")}).exit_code, 0);
   const std::string npy = test::read_bytes(fx.dir / "out.npy");
   // .npy v1: 10-byte preamble, then the dict; the data section is complex64 pairs in C order.
   ASSERT_GT(npy.size(), 10u);
@@ -85,10 +80,10 @@ TEST(ConvertCli, BinToNpyAndBackIsExact) {
   }
   EXPECT_EQ(bad, 0u);
 
-  ASSERT_EQ(run("convert " + fx.p("out.npy") + " " + fx.p("back.bin") + " --radar " + fx.p("radar.cfg")), 0);
+  ASSERT_EQ(run_drn({"convert", fx.p("out.npy"), fx.p("back.bin"), "--radar", fx.p("radar.cfg")}).exit_code, 0);
   EXPECT_EQ(test::read_bytes(fx.dir / "back.bin"), fx.bin);
   // The same .bin read as Q first swaps I and Q in the cube.
-  ASSERT_EQ(run("convert " + fx.p("in.bin") + " " + fx.p("swapped.npy") + " --q-first --radar " + fx.p("radar.cfg")),
+  ASSERT_EQ(run_drn({"convert", fx.p("in.bin"), fx.p("swapped.npy"), "--q-first", "--radar", fx.p("radar.cfg")}).exit_code,
             0);
   const std::string sw = test::read_bytes(fx.dir / "swapped.npy");
   float re0, im0;
@@ -110,12 +105,11 @@ TEST(ConvertCli, PacketRecordingWithLossNeedsZeroFill) {
     rec += fx.bin.substr(off, 1024);
   }
   test::write_bytes(fx.dir / "rec.dat", rec);
-  const std::string args = "convert " + fx.p("rec.dat") + " " + fx.p("out.npy") + " --packets --radar " +
-                           fx.p("radar.cfg");
-  EXPECT_EQ(run(args), 2);
+  const Args args = {"convert", fx.p("rec.dat"), fx.p("out.npy"), "--packets", "--radar", fx.p("radar.cfg")};
+  EXPECT_EQ(run_drn(args).exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(fx.dir / "out.npy"));
-  ASSERT_EQ(run(args + " --zero-fill-lost"), 0);
-  ASSERT_EQ(run("convert " + fx.p("out.npy") + " " + fx.p("back.bin") + " --radar " + fx.p("radar.cfg")), 0);
+  ASSERT_EQ(run_drn(args + Args{"--zero-fill-lost"}).exit_code, 0);
+  ASSERT_EQ(run_drn({"convert", fx.p("out.npy"), fx.p("back.bin"), "--radar", fx.p("radar.cfg")}).exit_code, 0);
   std::string want = fx.bin;
   std::fill(want.begin() + 1024, want.begin() + 2048, '\0');
   EXPECT_EQ(test::read_bytes(fx.dir / "back.bin"), want);
@@ -123,23 +117,23 @@ TEST(ConvertCli, PacketRecordingWithLossNeedsZeroFill) {
 
 TEST(ConvertCli, BadInputExitsTwoAndLeavesNoOutput) {
   Fixture fx;
-  const std::string radar = " --radar " + fx.p("radar.cfg");
+  const Args radar = {"--radar", fx.p("radar.cfg")};
   test::write_bytes(fx.dir / "short.bin", fx.bin.substr(0, fx.bin.size() - 6));  // not whole frames
   test::write_bytes(fx.dir / "junk.npy", std::string(300, 'j'));
-  const std::string cases[] = {
-      "convert " + fx.p("short.bin") + " " + fx.p("o.npy") + radar,
-      "convert " + fx.p("junk.npy") + " " + fx.p("o.bin") + radar,
-      "convert " + fx.p("absent.bin") + " " + fx.p("o.npy") + radar,
-      "convert " + fx.p("in.bin") + " " + fx.p("o.txt") + radar,                     // unknown output format
-      "convert " + fx.p("in.bin") + " " + fx.p("o.npy") + " --lanes 3" + radar,      // not 2 or 4
-      "convert " + fx.p("in.bin") + " " + fx.p("o.npy") + " --lanes 4 --real" + radar,
-      "convert " + fx.p("in.bin") + " " + fx.p("o.npy") + " --lanes 4 --q-first" + radar,
-      "convert " + fx.p("in.bin") + " " + fx.p("o.npy") + " --unsigned-words" + radar,
-      "convert " + fx.p("in.bin") + " " + fx.p("o.npy") + " --radar " + fx.p("absent.cfg"),
-      "convert " + fx.p("in.bin") + " " + fx.p("in.bin") + radar,                    // output is the input
+  const Args cases[] = {
+      Args{"convert", fx.p("short.bin"), fx.p("o.npy")} + radar,
+      Args{"convert", fx.p("junk.npy"), fx.p("o.bin")} + radar,
+      Args{"convert", fx.p("absent.bin"), fx.p("o.npy")} + radar,
+      Args{"convert", fx.p("in.bin"), fx.p("o.txt")} + radar,                     // unknown output format
+      Args{"convert", fx.p("in.bin"), fx.p("o.npy"), "--lanes", "3"} + radar,     // not 2 or 4
+      Args{"convert", fx.p("in.bin"), fx.p("o.npy"), "--lanes", "4", "--real"} + radar,
+      Args{"convert", fx.p("in.bin"), fx.p("o.npy"), "--lanes", "4", "--q-first"} + radar,
+      Args{"convert", fx.p("in.bin"), fx.p("o.npy"), "--unsigned-words"} + radar,
+      Args{"convert", fx.p("in.bin"), fx.p("o.npy"), "--radar", fx.p("absent.cfg")},
+      Args{"convert", fx.p("in.bin"), fx.p("in.bin")} + radar,                    // output is the input
   };
   for (const auto& c : cases) {
-    EXPECT_EQ(run(c), 2) << c;
+    EXPECT_EQ(run_drn(c).exit_code, 2) << c;
     for (const auto& name : fx.dir.entries()) {
       EXPECT_TRUE(name == "radar.cfg" || name == "in.bin" || name == "short.bin" || name == "junk.npy")
           << "left behind: " << name << " by " << c;

@@ -10,11 +10,11 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include "drn/data/errors.hpp"
 #include "drn/data/radar_config.hpp"
+#include "run_drn.hpp"
 
 namespace {
 
@@ -809,22 +809,8 @@ TEST(Fuzz, JsonMutationsAndRandomBytes) {
 // ---------------------------------------------------------------------------------------------
 // The command line: drn info
 
-struct RunResult {
-  int exit_code = -1;
-  std::string output;
-};
-
-RunResult run(const std::string& args) {
-  const std::string cmd = std::string(DRN_BINARY_DIR) + "/apps/drn " + args + " 2>&1";
-  RunResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  for (std::size_t n; (n = fread(buf, 1, sizeof buf, pipe)) > 0;) r.output.append(buf, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using drn::test::DrnRun;
+using drn::test::run_drn;
 
 std::string g6(double v) {
   char buf[64];
@@ -833,20 +819,20 @@ std::string g6(double v) {
 }
 
 TEST(DrnInfo, PrintsTheDerivedFiguresOfTheDefaultConfig) {
-  const RunResult r = run("info --radar " + kDefaultCfg);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const DrnRun r = run_drn({"info", "--radar", kDefaultCfg});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
   // Hand formulas, printed with 6 significant digits as drn info does.
   const double lambda = c0 / (77e9 + 10e12 * (5e-6 + 256 / (2 * 10e6)));
-  EXPECT_HAS(r.output, g6(c0 / (2 * 256e6)) + " m");                         // range resolution
-  EXPECT_HAS(r.output, g6(10e6 * c0 / (2 * 10e12)) + " m");                  // maximum range
-  EXPECT_HAS(r.output, "+-" + g6(lambda / (4 * 3 * 42e-6)) + " m/s");        // maximum velocity
-  EXPECT_HAS(r.output, g6(lambda / (2 * 128 * 3 * 42e-6)) + " m/s");         // velocity resolution
-  EXPECT_HAS(r.output, "10 MHz usable of a 10 Msps complex ADC");
-  EXPECT_HAS(r.output, "16.128 ms");                                         // L M Tc
-  EXPECT_HAS(r.output, "duty cycle 16.13 %");
-  EXPECT_HAS(r.output, "8 elements at half-wavelength spacing");
-  EXPECT_HAS(r.output, "4 elements off that row");
-  EXPECT_HAS(r.output, "line 17: cfarCfg");
+  EXPECT_HAS(r.out, g6(c0 / (2 * 256e6)) + " m");                         // range resolution
+  EXPECT_HAS(r.out, g6(10e6 * c0 / (2 * 10e12)) + " m");                  // maximum range
+  EXPECT_HAS(r.out, "+-" + g6(lambda / (4 * 3 * 42e-6)) + " m/s");        // maximum velocity
+  EXPECT_HAS(r.out, g6(lambda / (2 * 128 * 3 * 42e-6)) + " m/s");         // velocity resolution
+  EXPECT_HAS(r.out, "10 MHz usable of a 10 Msps complex ADC");
+  EXPECT_HAS(r.out, "16.128 ms");                                         // L M Tc
+  EXPECT_HAS(r.out, "duty cycle 16.13 %");
+  EXPECT_HAS(r.out, "8 elements at half-wavelength spacing");
+  EXPECT_HAS(r.out, "4 elements off that row");
+  EXPECT_HAS(r.out, "line 17: cfarCfg");
 }
 
 TEST(DrnInfo, BadConfigExitsWithCodeTwoAndTheMessage) {
@@ -854,19 +840,19 @@ TEST(DrnInfo, BadConfigExitsWithCodeTwoAndTheMessage) {
   std::filesystem::create_directories(dir);
   const auto bad = dir / "bad.cfg";
   std::ofstream(bad) << replace_line(kBase, 4, "profileCfg 0 77 7 6 60 0 0 100 1 256 5000 0 0 30");
-  const RunResult r = run("info --radar " + bad.string());
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_HAS(r.output, "bad.cfg line 4: profileCfg argument 8 (freqSlopeConst)");
-  EXPECT_HAS(r.output, "= 6 GHz sweep: expected at most 4 GHz");
+  const DrnRun r = run_drn({"info", "--radar", bad.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_HAS(r.out, "bad.cfg line 4: profileCfg argument 8 (freqSlopeConst)");
+  EXPECT_HAS(r.out, "= 6 GHz sweep: expected at most 4 GHz");
   // Reported once.
-  EXPECT_EQ(r.output.find("freqSlopeConst"), r.output.rfind("freqSlopeConst"));
+  EXPECT_EQ(r.out.find("freqSlopeConst"), r.out.rfind("freqSlopeConst"));
 
-  const RunResult b = run("info --radar " + kDefaultCfg + " --board nosuch");
+  const DrnRun b = run_drn({"info", "--radar", kDefaultCfg, "--board", "nosuch"});
   EXPECT_EQ(b.exit_code, 2);
-  EXPECT_HAS(b.output, "known boards: awr1843boost, iwr1843boost, ula");
-  const RunResult j = run("info --radar configs/awr1843_drone.json --board ula");
-  EXPECT_EQ(j.exit_code, 0) << j.output;
-  EXPECT_HAS(j.output, "12 elements at half-wavelength spacing");
+  EXPECT_HAS(b.out, "known boards: awr1843boost, iwr1843boost, ula");
+  const DrnRun j = run_drn({"info", "--radar", "configs/awr1843_drone.json", "--board", "ula"});
+  EXPECT_EQ(j.exit_code, 0) << j.out;
+  EXPECT_HAS(j.out, "12 elements at half-wavelength spacing");
   std::filesystem::remove_all(dir);
 }
 

@@ -5,7 +5,6 @@
 // And `drn process` with its plots loads no OpenCV library (glibc's loader trace, LD_DEBUG=libs).
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,6 +24,7 @@
 #include "drn/data/capture.hpp"
 #include "drn/detection/plots.hpp"
 #include "drn/image/raster.hpp"
+#include "run_drn.hpp"
 
 namespace drn {
 namespace {
@@ -118,12 +118,12 @@ TEST(HeatmapPng, DrnProcessLoadsNoOpenCVLibrary) {
   std::ofstream(cfg) << test::radar_cfg_text(64, 32, {0, 2, 1});
   test::write_point_target_capture(dir / "capture.npy", load_radar(cfg), {{40, 1.5, 0.3, 0.1, 0}}, 2);
   const fs::path trace = dir / "ld_trace";
-  const std::string cmd = "LD_DEBUG=libs LD_DEBUG_OUTPUT=" + trace.string() + " " + std::string(DRN_BINARY_DIR) +
-                          "/apps/drn process " + (dir / "capture.npy").string() + " --radar " + cfg.string() +
-                          " --out " + (dir / "out").string() + " --fft-plan estimate --threads 1 > " +
-                          (dir / "stdout.txt").string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+  const test::Args args = {"process", (dir / "capture.npy").string(), "--radar", cfg.string(), "--out",
+                           (dir / "out").string(), "--fft-plan", "estimate", "--threads", "1"};
+  test::RunOptions options;
+  options.env = {{"LD_DEBUG", "libs"}, {"LD_DEBUG_OUTPUT", trace.string()}};
+  const auto r = test::run_drn(args, options);
+  ASSERT_EQ(r.exit_code, 0) << args << "\n" << r.out;
   EXPECT_TRUE(fs::exists(dir / "out" / "range_doppler.png"));
   EXPECT_TRUE(fs::exists(dir / "out" / "range_azimuth.png"));
   // LD_DEBUG_OUTPUT writes one file per process: trace.PID.

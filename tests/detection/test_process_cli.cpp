@@ -1,10 +1,8 @@
 // `drn process` end to end: a synthesized .npy capture in, CSV and PNGs out; bad input -> exit 2
 // and no output files.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -16,36 +14,15 @@
 
 #include "detection_test_util.hpp"
 #include "drn/data/capture.hpp"
+#include "run_drn.hpp"
 
 namespace drn {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CliResult {
-  int exit_code;
-  std::string out;
-};
-
-CliResult run_drn(const std::string& args, const fs::path& dir) {
-  const fs::path log = dir / "stdout.txt";
-  const std::string cmd = std::string(DRN_BINARY_DIR) + "/apps/drn " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream f(log);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
-}
-
-CliResult run_drn_env(const std::string& env, const std::string& args, const fs::path& dir) {
-  const fs::path log = dir / "stdout.txt";
-  const std::string cmd = env + " " + std::string(DRN_BINARY_DIR) + "/apps/drn " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream f(log);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
-}
+using test::Args;
+using test::run_drn;
 
 class ProcessCli : public ::testing::Test {
  protected:
@@ -63,9 +40,8 @@ class ProcessCli : public ::testing::Test {
 
 TEST_F(ProcessCli, WritesCsvAndReadablePngs) {
   const fs::path out = dir_ / "out";
-  const auto r = run_drn("process " + (dir_ / "capture.npy").string() + " --radar " + cfg_.string() + " --out " +
-                             out.string() + " --fft-plan estimate --threads 2",
-                         dir_);
+  const auto r = run_drn({"process", (dir_ / "capture.npy").string(), "--radar", cfg_.string(), "--out", out.string(),
+                          "--fft-plan", "estimate", "--threads", "2"});
   ASSERT_EQ(r.exit_code, 0) << r.out;
   std::ifstream csv(out / "detections.csv");
   std::string header, row;
@@ -97,10 +73,10 @@ std::string read_file(const fs::path& p) {
 
 // The workers hand frames to the CSV writer out of order; the file must not depend on their number.
 TEST_F(ProcessCli, CsvDoesNotDependOnTheThreadCount) {
-  const std::string common = "process " + (dir_ / "capture.npy").string() + " --radar " + cfg_.string() +
-                             " --fft-plan estimate --out ";
-  ASSERT_EQ(run_drn(common + (dir_ / "t1").string() + " --threads 1 --no-plots", dir_).exit_code, 0);
-  ASSERT_EQ(run_drn(common + (dir_ / "t3").string() + " --threads 3 --no-plots", dir_).exit_code, 0);
+  const Args common = {"process", (dir_ / "capture.npy").string(), "--radar", cfg_.string(), "--fft-plan", "estimate",
+                       "--out"};
+  ASSERT_EQ(run_drn(common + Args{(dir_ / "t1").string(), "--threads", "1", "--no-plots"}).exit_code, 0);
+  ASSERT_EQ(run_drn(common + Args{(dir_ / "t3").string(), "--threads", "3", "--no-plots"}).exit_code, 0);
   const std::string one = read_file(dir_ / "t1" / "detections.csv");
   EXPECT_GT(std::count(one.begin(), one.end(), '\n'), 6);
   EXPECT_EQ(one, read_file(dir_ / "t3" / "detections.csv"));
@@ -112,12 +88,15 @@ TEST_F(ProcessCli, CsvDoesNotDependOnTheThreadCount) {
 // written never fails the run; --no-wisdom-cache plans without it.
 TEST_F(ProcessCli, WisdomCacheWrittenOnceReusedAndNeverFatal) {
   const fs::path cache = dir_ / "cache";
-  auto run = [&](const std::string& env, const std::string& out, const std::string& extra = "") {
-    return run_drn_env(env, "process " + (dir_ / "capture.npy").string() + " --radar " + cfg_.string() + " --out " +
-                                (dir_ / out).string() + " --threads 1 --no-plots --timings" + extra,
-                       dir_);
+  auto run = [&](const std::string& xdg_cache_home, const std::string& out, const Args& extra = {}) {
+    test::RunOptions options;
+    options.env = {{"XDG_CACHE_HOME", xdg_cache_home}};
+    return run_drn(Args{"process", (dir_ / "capture.npy").string(), "--radar", cfg_.string(), "--out",
+                        (dir_ / out).string(), "--threads", "1", "--no-plots", "--timings"} +
+                       extra,
+                   options);
   };
-  const std::string env = "XDG_CACHE_HOME=" + cache.string();
+  const std::string env = cache.string();
   const auto first = run(env, "w1");
   ASSERT_EQ(first.exit_code, 0) << first.out;
   EXPECT_NE(first.out.find("measured, written"), std::string::npos) << first.out;
@@ -139,11 +118,11 @@ TEST_F(ProcessCli, WisdomCacheWrittenOnceReusedAndNeverFatal) {
 
   const fs::path blocker = dir_ / "not_a_dir";
   std::ofstream(blocker) << "x";
-  const auto unwritable = run("XDG_CACHE_HOME=" + blocker.string(), "w4");
+  const auto unwritable = run(blocker.string(), "w4");
   ASSERT_EQ(unwritable.exit_code, 0) << unwritable.out;
   EXPECT_NE(unwritable.out.find("measured, not written"), std::string::npos) << unwritable.out;
 
-  const auto off = run(env, "w5", " --no-wisdom-cache");
+  const auto off = run(env, "w5", {"--no-wisdom-cache"});
   ASSERT_EQ(off.exit_code, 0) << off.out;
   EXPECT_NE(off.out.find("wisdom: (none)"), std::string::npos) << off.out;
 }
@@ -157,13 +136,13 @@ TEST_F(ProcessCli, BadInputExitsTwoAndWritesNothing) {
     std::string bytes((std::istreambuf_iterator<char>(in)), {});
     std::ofstream(dir_ / "short.npy", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   }
-  const std::string common = " --radar " + cfg_.string() + " --out " + out.string() + " --fft-plan estimate";
-  for (const std::string& args :
-       {"process " + (dir_ / "missing.npy").string() + common, "process " + (dir_ / "short.npy").string() + common,
-        "process " + (dir_ / "capture.npy").string() + common + " --pfa 2",
-        "process " + (dir_ / "capture.npy").string() + common + " --cfar xx",
-        "process " + (dir_ / "capture.npy").string() + " --radar " + (dir_ / "nope.cfg").string() + " --out " + out.string()}) {
-    const auto r = run_drn(args, dir_);
+  const Args common = {"--radar", cfg_.string(), "--out", out.string(), "--fft-plan", "estimate"};
+  for (const Args& args :
+       {Args{"process", (dir_ / "missing.npy").string()} + common, Args{"process", (dir_ / "short.npy").string()} + common,
+        Args{"process", (dir_ / "capture.npy").string()} + common + Args{"--pfa", "2"},
+        Args{"process", (dir_ / "capture.npy").string()} + common + Args{"--cfar", "xx"},
+        Args{"process", (dir_ / "capture.npy").string(), "--radar", (dir_ / "nope.cfg").string(), "--out", out.string()}}) {
+    const auto r = run_drn(args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.out;
     EXPECT_TRUE(fs::is_empty(out)) << args;
   }

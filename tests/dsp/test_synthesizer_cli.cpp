@@ -1,10 +1,8 @@
 // `drn synth`: writes the capture, the .cfg and the truth beside it, and on bad input exits with
 // code 2 leaving no output behind.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -14,11 +12,15 @@
 #include "drn/data/radar_config.hpp"
 #include "drn/dsp/scene.hpp"
 #include "drn/dsp/synthesizer.hpp"
+#include "run_drn.hpp"
 
 namespace drn {
 namespace {
 
 namespace fs = std::filesystem;
+using test::Args;
+using test::DrnRun;
+using test::run_drn;
 
 class SynthCli : public ::testing::Test {
  protected:
@@ -30,24 +32,16 @@ class SynthCli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  /// Runs `drn synth ARGS`, returns the exit code.
-  int synth(const std::string& args) const {
-    const std::string cmd = std::string(DRN_BINARY_DIR) + "/apps/drn synth " + args + " > " +
-                            (dir_ / "stdout.txt").string() + " 2> " + (dir_ / "stderr.txt").string();
-    const int status = std::system(cmd.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  /// Runs `drn synth ARGS`; its stderr is kept apart from stdout (DrnRun::err).
+  static DrnRun synth(const Args& args) {
+    test::RunOptions options;
+    options.merge_stderr = false;
+    return run_drn(Args{"synth"} + args, options);
   }
-  std::string stderr_text() const {
-    std::ifstream in(dir_ / "stderr.txt");
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  }
-  /// Files in the directory other than the captured stdout/stderr.
+  /// Files in the directory (drn's captured output is not kept there).
   std::vector<std::string> outputs() const {
     std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) {
-      const auto n = e.path().filename().string();
-      if (n != "stdout.txt" && n != "stderr.txt") names.push_back(n);
-    }
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
     return names;
   }
   fs::path dir_;
@@ -55,10 +49,9 @@ class SynthCli : public ::testing::Test {
 
 TEST_F(SynthCli, WritesCaptureConfigAndTruth) {
   const fs::path out = dir_ / "cap.npy";
-  ASSERT_EQ(synth("--radar configs/awr1843_drone.cfg --scene scenes/default.json --out " + out.string() +
-                  " --frames 2 --seed 3"),
-            0)
-      << stderr_text();
+  const DrnRun r = synth({"--radar", "configs/awr1843_drone.cfg", "--scene", "scenes/default.json", "--out", out.string(),
+                          "--frames", "2", "--seed", "3"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   ASSERT_TRUE(fs::exists(out));
   ASSERT_TRUE(fs::exists(dir_ / "cap.cfg"));
   ASSERT_TRUE(fs::exists(dir_ / "cap.truth.json"));
@@ -98,8 +91,9 @@ TEST_F(SynthCli, WritesCaptureConfigAndTruth) {
 
 TEST_F(SynthCli, WritesBinInTheConfigLayout) {
   const fs::path out = dir_ / "cap.bin";
-  ASSERT_EQ(synth("--radar configs/awr1843_drone.cfg --scene scenes/default.json --out " + out.string() + " --frames 1"), 0)
-      << stderr_text();
+  const DrnRun r = synth({"--radar", "configs/awr1843_drone.cfg", "--scene", "scenes/default.json", "--out", out.string(),
+                          "--frames", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   const RadarConfig config = load_radar("configs/awr1843_drone.cfg");
   EXPECT_EQ(fs::file_size(out), config.cube_shape().size() * 2 * sizeof(std::int16_t));
   auto reader = open_capture(out, config);
@@ -114,20 +108,25 @@ TEST_F(SynthCli, BadInputExitsTwoWithoutOutput) {
   const std::string bad_scene = (dir_ / "bad_scene.json").string();
   const std::string cap = (dir_ / "cap.npy").string();
   struct Case {
-    std::string args, message;
+    Args args;
+    std::string message;
   };
   const std::vector<Case> cases = {
-      {"--radar configs/awr1843_drone.cfg --scene " + bad_scene + " --out " + cap, "targets[0].rcs"},
-      {"--radar configs/awr1843_drone.cfg --scene scenes/missing.json --out " + cap, "scenes/missing.json"},
-      {"--radar configs/missing.cfg --scene scenes/default.json --out " + cap, "missing.cfg"},
-      {"--radar configs/awr1843_drone.cfg --scene scenes/default.json --out " + (dir_ / "cap.txt").string(), "cap.txt"},
-      {"--radar configs/awr1843_drone.cfg --scene scenes/default.json --out " + (dir_ / "nodir" / "cap.npy").string(), "nodir"},
-      {"--radar configs/awr1843_drone.cfg --board nosuchboard --scene scenes/default.json --out " + cap, "nosuchboard"},
-      {"--radar configs/awr1843_drone.cfg --scene scenes/default.json --out " + cap + " --frames 0", "frames"},
+      {{"--radar", "configs/awr1843_drone.cfg", "--scene", bad_scene, "--out", cap}, "targets[0].rcs"},
+      {{"--radar", "configs/awr1843_drone.cfg", "--scene", "scenes/missing.json", "--out", cap}, "scenes/missing.json"},
+      {{"--radar", "configs/missing.cfg", "--scene", "scenes/default.json", "--out", cap}, "missing.cfg"},
+      {{"--radar", "configs/awr1843_drone.cfg", "--scene", "scenes/default.json", "--out", (dir_ / "cap.txt").string()}, "cap.txt"},
+      {{"--radar", "configs/awr1843_drone.cfg", "--scene", "scenes/default.json", "--out",
+        (dir_ / "nodir" / "cap.npy").string()},
+       "nodir"},
+      {{"--radar", "configs/awr1843_drone.cfg", "--board", "nosuchboard", "--scene", "scenes/default.json", "--out", cap},
+       "nosuchboard"},
+      {{"--radar", "configs/awr1843_drone.cfg", "--scene", "scenes/default.json", "--out", cap, "--frames", "0"}, "frames"},
   };
   for (const auto& c : cases) {
-    EXPECT_EQ(synth(c.args), 2) << c.args;
-    EXPECT_NE(stderr_text().find(c.message), std::string::npos) << c.args << "\nstderr: " << stderr_text();
+    const DrnRun r = synth(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\nstderr: " << r.err;
     auto left = outputs();
     std::erase(left, std::string("bad_scene.json"));
     EXPECT_TRUE(left.empty()) << c.args << " left " << left.front();

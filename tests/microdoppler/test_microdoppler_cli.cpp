@@ -2,8 +2,6 @@
 // train/eval output contract, bad input -> exit code 2 with a clear message and no output.
 #include <gtest/gtest.h>
 
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -11,28 +9,14 @@
 
 #include <unistd.h>
 
+#include "run_drn.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int code = -1;
-  std::string out;
-};
-
-CommandResult run(const std::string& args) {
-  // One log per process: CTest runs the tests of this file as parallel processes.
-  const fs::path log = fs::temp_directory_path() / ("drn_md_cli_test_" + std::to_string(::getpid()) + ".log");
-  const std::string cmd = std::string(DRN_BINARY_DIR) + "/apps/drn " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  CommandResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream f(log);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  r.out = ss.str();
-  return r;
-}
+using drn::test::DrnRun;
+using drn::test::run_drn;
 
 std::string last_line(const std::string& s) {
   std::string t = s;
@@ -57,10 +41,12 @@ class MicroDopplerCli : public ::testing::Test {
 
 TEST_F(MicroDopplerCli, SynthThenClassifyOnTheSecondProfile) {
   const std::string cube = (dir_ / "drone.npy").string(), out = (dir_ / "out").string();
-  CommandResult s = run("microdoppler synth --class drone --radar configs/microdoppler_33khz_2rx.cfg --seed 11 --snr-db 20 --out " + cube);
-  ASSERT_EQ(s.code, 0) << s.out;
-  CommandResult c = run("microdoppler classify " + cube + " --radar configs/microdoppler_33khz_2rx.cfg --model models/microdoppler_rtrees.yml.gz --out " + out);
-  ASSERT_EQ(c.code, 0) << c.out;
+  DrnRun s = run_drn({"microdoppler", "synth", "--class", "drone", "--radar", "configs/microdoppler_33khz_2rx.cfg", "--seed",
+                      "11", "--snr-db", "20", "--out", cube});
+  ASSERT_EQ(s.exit_code, 0) << s.out;
+  DrnRun c = run_drn({"microdoppler", "classify", cube, "--radar", "configs/microdoppler_33khz_2rx.cfg", "--model",
+                      "models/microdoppler_rtrees.yml.gz", "--out", out});
+  ASSERT_EQ(c.exit_code, 0) << c.out;
   EXPECT_EQ(last_line(c.out).rfind("class=drone probability=", 0), 0u) << c.out;
   EXPECT_TRUE(fs::exists(fs::path(out) / "spectrogram.png"));
   EXPECT_GT(fs::file_size(fs::path(out) / "spectrogram.png"), 10000u);
@@ -68,10 +54,10 @@ TEST_F(MicroDopplerCli, SynthThenClassifyOnTheSecondProfile) {
 
 TEST_F(MicroDopplerCli, TrainAndEvalPrintTheirContract) {
   const std::string model = (dir_ / "m.yml").string();
-  CommandResult t = run("microdoppler train --dwells 12 --seed 3 --out " + model);
-  ASSERT_EQ(t.code, 0) << t.out;
-  CommandResult e = run("microdoppler eval --model " + model + " --dwells 8 --seed 9 --snr-db 20");
-  ASSERT_EQ(e.code, 0) << e.out;
+  DrnRun t = run_drn({"microdoppler", "train", "--dwells", "12", "--seed", "3", "--out", model});
+  ASSERT_EQ(t.exit_code, 0) << t.out;
+  DrnRun e = run_drn({"microdoppler", "eval", "--model", model, "--dwells", "8", "--seed", "9", "--snr-db", "20"});
+  ASSERT_EQ(e.exit_code, 0) << e.out;
   EXPECT_NE(e.out.find("true \\ predicted"), std::string::npos) << e.out;
   const std::string last = last_line(e.out);
   ASSERT_EQ(last.rfind("accuracy=", 0), 0u) << e.out;
@@ -82,30 +68,32 @@ TEST_F(MicroDopplerCli, TrainAndEvalPrintTheirContract) {
 
 TEST_F(MicroDopplerCli, BadInputExitsWithTwoAndLeavesNoOutput) {
   const std::string cube = (dir_ / "d.npy").string(), out = (dir_ / "never").string();
-  ASSERT_EQ(run("microdoppler synth --class bird --seed 2 --out " + cube).code, 0);
+  ASSERT_EQ(run_drn({"microdoppler", "synth", "--class", "bird", "--seed", "2", "--out", cube}).exit_code, 0);
   // a profile whose PRF cannot show micro-motion
-  CommandResult c = run("microdoppler classify " + cube + " --radar configs/awr1843_drone.cfg --model models/microdoppler_rtrees.yml.gz --out " + out);
-  EXPECT_EQ(c.code, 2) << c.out;
+  DrnRun c = run_drn({"microdoppler", "classify", cube, "--radar", "configs/awr1843_drone.cfg", "--model",
+                      "models/microdoppler_rtrees.yml.gz", "--out", out});
+  EXPECT_EQ(c.exit_code, 2) << c.out;
   EXPECT_NE(c.out.find("micro-Doppler needs at least +-10 m/s"), std::string::npos) << c.out;
   EXPECT_FALSE(fs::exists(out));
   // a model file of another version
   const std::string v1 = (dir_ / "v1.yml").string();
-  ASSERT_EQ(run("microdoppler train --dwells 8 --seed 4 --out " + v1).code, 0);
+  ASSERT_EQ(run_drn({"microdoppler", "train", "--dwells", "8", "--seed", "4", "--out", v1}).exit_code, 0);
   std::ifstream in(v1);
   std::stringstream ss;
   ss << in.rdbuf();
   std::string text = ss.str();
   text.replace(text.find("format_version: 1"), 17, "format_version: 7");
   std::ofstream(dir_ / "v7.yml") << text;
-  CommandResult e = run("microdoppler eval --model " + (dir_ / "v7.yml").string() + " --dwells 4");
-  EXPECT_EQ(e.code, 2) << e.out;
+  DrnRun e = run_drn({"microdoppler", "eval", "--model", (dir_ / "v7.yml").string(), "--dwells", "4"});
+  EXPECT_EQ(e.exit_code, 2) << e.out;
   EXPECT_NE(e.out.find("format_version 7, but this drn reads version 1"), std::string::npos) << e.out;
   // capture of another shape than the profile
-  CommandResult w = run("microdoppler classify " + cube + " --radar configs/microdoppler_33khz_2rx.cfg --model models/microdoppler_rtrees.yml.gz --out " + out);
-  EXPECT_EQ(w.code, 2) << w.out;
+  DrnRun w = run_drn({"microdoppler", "classify", cube, "--radar", "configs/microdoppler_33khz_2rx.cfg", "--model",
+                      "models/microdoppler_rtrees.yml.gz", "--out", out});
+  EXPECT_EQ(w.exit_code, 2) << w.out;
   EXPECT_FALSE(fs::exists(out));
   // unknown class
-  EXPECT_EQ(run("microdoppler synth --class plane --out " + cube).code, 2);
+  EXPECT_EQ(run_drn({"microdoppler", "synth", "--class", "plane", "--out", cube}).exit_code, 2);
 }
 
 }  // namespace
