@@ -126,6 +126,8 @@ struct VecD;
     using L = std::int64_t __attribute__((vector_size(4 * W)));      \
     using H = std::int32_t __attribute__((vector_size(2 * W)));      \
     using FH = float __attribute__((vector_size(2 * W)));            \
+    using UL = std::uint64_t __attribute__((vector_size(4 * W)));    \
+    using UH = std::uint32_t __attribute__((vector_size(2 * W)));    \
   };
 DRN_VECD(4)
 DRN_VECD(8)
@@ -151,19 +153,41 @@ DRN_INLINE void storev(void* p, V v) {
 
 /// Sixteen independent xoshiro128+ lanes (Blackman & Vigna); the state lives in memory between
 /// kernel calls. Only the top 24 bits of each output are used (the low bits of the '+' scrambler
-/// are weak).
+/// are weak). Seeded from a key by seed_lanes_body: lane k's words are the SplitMix64 outputs 2k
+/// (a) and 2k + 1 (b) of the stream started at the key, s0 = low(a), s1 = high(a), s2 = low(b),
+/// s3 = high(b) | 1 (never the all-zero state).
 struct LaneRng {
   alignas(64) std::uint32_t s[4][kLanes];
-  explicit LaneRng(std::uint64_t key) {
-    for (std::size_t k = 0; k < kLanes; ++k) {
-      const std::uint64_t a = splitmix64(key), b = splitmix64(key);
-      s[0][k] = static_cast<std::uint32_t>(a);
-      s[1][k] = static_cast<std::uint32_t>(a >> 32);
-      s[2][k] = static_cast<std::uint32_t>(b);
-      s[3][k] = static_cast<std::uint32_t>(b >> 32) | 1u;  // never the all-zero state
-    }
-  }
 };
+
+/// LaneRng's state from `key`, W / 2 lanes at a time. SplitMix64's output i of the stream started
+/// at key is mix(key + (i + 1) gamma) (the state is a counter), so the 32 outputs need no chain:
+/// the same 64-bit operations as splitmix64() called 32 times one after the other, hence the same
+/// bits, vectorised. (Until 2026-12-18 scalar: 32 dependent calls per chirp, ~3 % of the frame.)
+/// The 64-bit products are vpmullq-free (AVX-512F lacks it; GCC composes them of 32-bit products).
+template <std::size_t W>
+DRN_INLINE void seed_lanes_body(std::uint64_t key, LaneRng& rng) {
+  using UL = typename VecD<W>::UL;
+  using UH = typename VecD<W>::UH;
+  constexpr std::size_t WD = W / 2;
+  auto mix = [](UL z) DRN_INLINE_LAMBDA {
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  };
+  for (std::size_t k0 = 0; k0 < kLanes; k0 += WD) {
+    UL ia, ib;
+    for (std::size_t l = 0; l < WD; ++l) {
+      ia[l] = 2 * (k0 + l) + 1;  // output 2k: the state after 2k + 1 increments
+      ib[l] = 2 * (k0 + l) + 2;
+    }
+    const UL a = mix(key + ia * 0x9E3779B97F4A7C15ull), b = mix(key + ib * 0x9E3779B97F4A7C15ull);
+    storev(rng.s[0] + k0, __builtin_convertvector(a, UH));
+    storev(rng.s[1] + k0, __builtin_convertvector(a >> 32, UH));
+    storev(rng.s[2] + k0, __builtin_convertvector(b, UH));
+    storev(rng.s[3] + k0, __builtin_convertvector(b >> 32, UH) | 1u);
+  }
+}
 template <class U>
 DRN_INLINE U xoshiro_next(U& s0, U& s1, U& s2, U& s3) {
   const U result = s0 + s3;
@@ -1019,6 +1043,7 @@ DRN_INLINE std::size_t write_chirp_body(cf32* dst, const float* re, const float*
 
 /// The kernels of one ISA.
 struct SynthKernels {
+  void (*seed_lanes)(std::uint64_t, LaneRng&);
   void (*fill_noise)(float*, float*, std::size_t, float, LaneRng&);
   void (*unit_phasors)(const double*, std::size_t, double*, double*);
   void (*small_phasors)(const double*, std::size_t, double*, double*);
@@ -1030,6 +1055,7 @@ struct SynthKernels {
 };
 
 #define DRN_SYNTH_CLONE(suffix, attr, W)                                                                  \
+  attr void seed_lanes_##suffix(std::uint64_t key, LaneRng& rng) { seed_lanes_body<W>(key, rng); }        \
   attr void fill_noise_##suffix(float* re, float* im, std::size_t padded, float sigma, LaneRng& rng) {    \
     fill_noise_body<W>(re, im, padded, sigma, rng);                                                       \
   }                                                                                                       \
@@ -1059,7 +1085,7 @@ struct SynthKernels {
                                         bool quantise, float lo, float hi) {                              \
     return write_chirp_body<W>(dst, re, im, count, quantise, lo, hi);                                     \
   }                                                                                                       \
-  constexpr SynthKernels kKernels_##suffix{fill_noise_##suffix,    unit_phasors_##suffix,                 \
+  constexpr SynthKernels kKernels_##suffix{seed_lanes_##suffix,    fill_noise_##suffix,    unit_phasors_##suffix,                 \
                                            small_phasors_##suffix, tone_steps_##suffix,                   \
                                            add_tones_##suffix,     add_tone_pn_##suffix,                  \
                                            write_chirp_##suffix};
@@ -1282,7 +1308,7 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
     for (std::size_t i = 0; i < ns + pn_history; ++i) pn_walk_[i] = step_sigma * pn_rng->normal();
   }
 
-  LaneRng noise_rng(chirp_key ^ kThermal);
+  LaneRng noise_rng;
   const float noise_sigma = static_cast<float>(std::sqrt(noise_power_counts2()));
   const float lo = static_cast<float>(-full_scale_counts_), hi = static_cast<float>(full_scale_counts_ - 1.0);
   const std::vector<Eigen::Vector3d>& txs = slot_tx_[slot];
@@ -1291,6 +1317,7 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
 
   // The accumulation starts from the thermal noise (or zero), then every tone is added.
   if (opt.noise) {
+    k.seed_lanes(chirp_key ^ kThermal, noise_rng);
     for (std::size_t r = 0; r < shape_.rx; ++r)
       k.fill_noise(acc_re_.data() + r * pad, acc_im_.data() + r * pad, pad, noise_sigma, noise_rng);
   } else {
@@ -1383,14 +1410,16 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
   for (std::size_t sc = 0, t = 0; sc < nsc; ++sc) {
     const double g_re = ts.gain[sc].real(), g_im = ts.gain[sc].imag();
     const double b_re = ts.beat_re[sc], b_im = ts.beat_im[sc];
-    for (std::size_t j = 0; j < tones_per_scatterer; ++j, ++t) {
-      const std::size_t row_t = (j / ntx) * row_tones + sc * ntx + j % ntx;
-      const double c_re = ts.ph_re[t], c_im = ts.ph_im[t];
-      ts.z0_re[row_t] = g_re * c_re - g_im * c_im;
-      ts.z0_im[row_t] = g_re * c_im + g_im * c_re;
-      const double a_re = ts.ant_re[t], a_im = ts.ant_im[t];
-      ts.w_re[row_t] = b_re * a_re - b_im * a_im;
-      ts.w_im[row_t] = b_re * a_im + b_im * a_re;
+    for (std::size_t r = 0; r < nrx; ++r) {
+      for (std::size_t x = 0; x < ntx; ++x, ++t) {
+        const std::size_t row_t = r * row_tones + sc * ntx + x;
+        const double c_re = ts.ph_re[t], c_im = ts.ph_im[t];
+        ts.z0_re[row_t] = g_re * c_re - g_im * c_im;
+        ts.z0_im[row_t] = g_re * c_im + g_im * c_re;
+        const double a_re = ts.ant_re[t], a_im = ts.ant_im[t];
+        ts.w_re[row_t] = b_re * a_re - b_im * a_im;
+        ts.w_im[row_t] = b_re * a_im + b_im * a_re;
+      }
     }
   }
   const std::size_t stride = ts.carrier_cycles.size();  // the tone capacity (reserve)
