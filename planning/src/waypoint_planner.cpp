@@ -156,6 +156,13 @@ double flee_margin(const Eigen::Vector3d& p, const Eigen::Vector3d& v, const Eig
   return std::isfinite(best) ? best : 0.0;
 }
 
+// Horizontal distance from p to the predicted target t (m): the closeness of the blind plateau
+// (header, step 5). Horizontal, not slant: closing the slant range moves along the line of sight,
+// which keeps the building that blocks it on the line (and first sinks to the altitude floor), while
+// closing the ground range at the same altitude both shortens the range and steepens the line of
+// sight over the roofs.
+double ground_range_m(const Eigen::Vector3d& p, const Eigen::Vector3d& t) { return (p - t).head<2>().norm(); }
+
 Eigen::Vector3d project_to_ball(const Eigen::Vector3d& q, const Eigen::Vector3d& c, double r) {
   const Eigen::Vector3d d = q - c;
   const double n = d.norm();
@@ -378,15 +385,17 @@ void WaypointPlanner::make_context(const PlanningProblem& problem, Context& ctx)
   ctx.others = others;
 }
 
-double WaypointPlanner::evaluate(const Context& ctx, const Eigen::Vector3d& p) const {
+double WaypointPlanner::evaluate(const Context& ctx, const Eigen::Vector3d& p, int* own_components) const {
   StateMatrix info = ctx.base_info;
+  int used = 0;
   if (ctx.target_valid) {
     RadarGeometry own = ctx.problem->self;
     own.state.position_m = p;
     own.state.velocity_mps = (p - ctx.p0) / config_.slot_s;
-    add_radar_information(ctx.problem->target.state, ctx.problem->target.rcs_m2, own, *noise_, environment_, info,
-                          config_.radial_velocity);
+    used = add_radar_information(ctx.problem->target.state, ctx.problem->target.rcs_m2, own, *noise_, environment_,
+                                 info, config_.radial_velocity);
   }
+  if (own_components != nullptr) *own_components = used;
   return evaluate_criterion(info, config_.criterion, config_.block, config_.eigenvalue_floor);
 }
 
@@ -564,6 +573,10 @@ PlanResult WaypointPlanner::plan(const PlanningProblem& problem) const {
     return v.target_reserve_m != 0.0 ? 1 : 0;
   };
   TierBest tiers[kTiers];
+  // Tier 0 ranked by the closeness to the predicted target instead (score: minus the ground range),
+  // used when no tier-0 candidate gets information from this UAV's own radar (the blind plateau).
+  TierBest closest;
+  int own_informative = 0;  // tier-0 candidates at which this UAV's own radar contributes
   Eigen::Vector3d least_p = ctx.p0;
   ConstraintViolation least_v;
   least_v.kinematic_m = kInf;  // the first candidate always wins
@@ -596,7 +609,12 @@ PlanResult WaypointPlanner::plan(const PlanningProblem& problem) const {
     const double look = viol.braking_m + viol.braking_separation_m + viol.target_reserve_m;
     if (tier < kTiers) {
       // Without a valid target every feasible point is worth the same: only the displacement decides.
-      const double value = ctx.target_valid ? evaluate(ctx, p) : result.hold_criterion_value;
+      int own_components = 0;
+      const double value = ctx.target_valid ? evaluate(ctx, p, &own_components) : result.hold_criterion_value;
+      if (tier == 0 && ctx.target_valid) {
+        if (own_components > 0) ++own_informative;
+        offer(closest, p, -ground_range_m(p, ctx.target_m), value, disp);
+      }
       // Tier 1: run away (flee margin); tier 2: restore the braking path first (L1 before L2-L3).
       const double score =
           tier == 0 ? value
@@ -684,44 +702,56 @@ PlanResult WaypointPlanner::plan(const PlanningProblem& problem) const {
     TierBest& best = tiers[chosen];
     result.braking_margin_kept = chosen <= 1;
     result.target_reserve_kept = chosen == 0;
-    if (!ctx.target_valid) {
-      result.status = PlanStatus::kInvalidTarget;
-    } else if (chosen > 0) {
-      result.status = PlanStatus::kOptimised;  // escape: out of trouble before information
-    } else if (best.max_value - best.min_value <= tol(best.max_value)) {
-      result.status = PlanStatus::kNoInformationGain;
-    } else {
-      // Pattern search within tier 0: poll the six compass steps, move to the best strict
-      // improvement, else halve the step.
+    result.own_information_candidates = own_informative;
+    // Pattern search within tier 0 on a score (the criterion, or the closeness): poll the six compass
+    // steps, move to the best strict improvement, else halve the step.
+    auto refine = [&](TierBest& from, auto&& score_of) {
       static const Eigen::Vector3d kPoll[6] = {Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX(),
                                                Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitY(),
                                                Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitZ()};
       double step = c.refine_initial_step_fraction * ctx.sample_radius_m;
       int refine_evals = 0;
       while (step >= c.refine_min_step_m && refine_evals + 6 <= c.refine_max_evaluations) {
-        Eigen::Vector3d next_p = best.p;
-        double next_value = best.value;
+        Eigen::Vector3d next_p = from.p;
+        double next_score = from.score;
         bool improved = false;
         for (const Eigen::Vector3d& dir : kPoll) {
-          const Eigen::Vector3d p = repair(ctx, best.p + dir * step);
+          const Eigen::Vector3d p = repair(ctx, from.p + dir * step);
           ++refine_evals;
           if (tier_of(violation(ctx, p)) != 0) continue;
-          const double value = evaluate(ctx, p);
-          if (value > next_value + tol(next_value)) {
+          const double score = score_of(p);
+          if (score > next_score + tol(next_score)) {
             next_p = p;
-            next_value = value;
+            next_score = score;
             improved = true;
           }
         }
         if (improved) {
-          best.p = next_p;
-          best.value = next_value;
-          best.score = next_value;
+          from.p = next_p;
+          from.score = next_score;
         } else {
           step *= 0.5;
         }
       }
       evaluations += refine_evals;
+    };
+    if (!ctx.target_valid) {
+      result.status = PlanStatus::kInvalidTarget;
+    } else if (chosen > 0) {
+      result.status = PlanStatus::kOptimised;  // escape: out of trouble before information
+    } else if (own_informative == 0) {
+      // Blind plateau (header, step 5): the criterion cannot tell the candidates apart, and the least
+      // motion would hold the UAV there for good. Close the ground range instead; tier 0 keeps every
+      // constraint, L3 stops the approach at the target reserve.
+      refine(closest, [&](const Eigen::Vector3d& p) { return -ground_range_m(p, ctx.target_m); });
+      best = closest;
+      best.value = evaluate(ctx, best.p);
+      result.status = PlanStatus::kNoInformationGain;
+    } else if (best.max_value - best.min_value <= tol(best.max_value)) {
+      result.status = PlanStatus::kNoInformationGain;
+    } else {
+      refine(best, [&](const Eigen::Vector3d& p) { return evaluate(ctx, p); });
+      best.value = best.score;
       result.status = PlanStatus::kOptimised;
     }
     result.position_m = best.p;

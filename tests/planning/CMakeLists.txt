@@ -7,4 +7,5 @@ drn_add_test(test_planning
     test_optimal_geometry.cpp
     test_planner_constraints.cpp
     test_planner_degenerate.cpp
+    test_planner_blind_plateau.cpp
   LIBS drn::planning drn::data)

@@ -64,7 +64,7 @@ TEST(PlannerDegenerate, CollinearRangeSensorsLeaveTheLine) {
   EXPECT_GT(std::hypot(r.position_m.y(), r.position_m.z() - 50.0), 1.0);
 }
 
-TEST(PlannerDegenerate, TargetInsideABuildingHoldsPosition) {
+TEST(PlannerDegenerate, TargetInsideABuildingClosesInWithoutInformation) {
   AxisAlignedBox b;
   b.min_m = Eigen::Vector3d(-10, -10, 0);
   b.max_m = Eigen::Vector3d(10, 10, 40);
@@ -75,20 +75,27 @@ TEST(PlannerDegenerate, TargetInsideABuildingHoldsPosition) {
   pr.self.state.position_m = Eigen::Vector3d(70, 10, 50);
   pr.self.components = trk::kAllComponentBits;
   pr.target = target_at(Eigen::Vector3d(0, 0, 20), 25.0);  // inside: nobody sees it
+  // The blind plateau (header, step 5): no candidate informs, so the ground range decides; from rest
+  // the whole reach a_max dt^2 = 2 m towards the target (tests/planning/test_planner_blind_plateau.cpp
+  // has the flights).
+  auto ground_range = [&](const Eigen::Vector3d& p) { return (p - pr.target.state.head<3>()).head<2>().norm(); };
   PlanResult r = planner.plan(pr);
   expect_finite(r);
   EXPECT_EQ(r.status, PlanStatus::kNoInformationGain);
-  EXPECT_EQ(r.position_m, pr.self.state.position_m);
-  EXPECT_EQ(r.velocity_mps, Eigen::Vector3d::Zero());
+  EXPECT_EQ(r.own_information_candidates, 0);
+  EXPECT_EQ(planner.constraint_violation(pr, r.position_m).hard_m, 0.0);
+  // The best direction is no candidate direction here; the pattern search ends within its last step
+  // (refine_min_step_m = 0.01 m) of the optimum, where the ground range is stationary along the
+  // reach's sphere, so its shortfall is second order: 0.01 m is a loose bound.
+  EXPECT_NEAR(ground_range(pr.self.state.position_m) - ground_range(r.position_m), 2.0, 0.01);
 
-  // Moving at 3 m/s with a_max dt = 2 m/s, holding is impossible: the least motion that is feasible,
-  // braking at a_max (1 m/s left, 1 m of displacement) or less.
+  // Moving at 3 m/s across the line of sight with a_max dt = 2 m/s: still feasible, still closing in.
   pr.self.state.velocity_mps = Eigen::Vector3d(0, 3, 0);
   r = planner.plan(pr);
   expect_finite(r);
   EXPECT_EQ(r.status, PlanStatus::kNoInformationGain);
   EXPECT_EQ(planner.constraint_violation(pr, r.position_m).hard_m, 0.0);
-  EXPECT_LE((r.position_m - pr.self.state.position_m).norm(), 1.0 + 1e-6);
+  EXPECT_LT(ground_range(r.position_m), ground_range(pr.self.state.position_m));
 }
 
 TEST(PlannerDegenerate, NoFeasibleCandidateGivesLeastViolationMove) {

@@ -57,8 +57,9 @@
 // floor); then the escape tier below runs away while H1-H6 still hold for n + 1 more slots. So
 // H1-H5 are guaranteed for every UAV of a network that starts meeting L1-L2 and plans with the same
 // rule from exact poses; H6 is guaranteed while the target cannot corner a UAV (measured in
-// tests/planning/test_planner_constraints.cpp: none of 36000 UAV-steps around a random-walk target
-// breaks it; a target chasing the nearest UAV does corner one now and then, reported kInfeasible);
+// tests/planning/test_planner_constraints.cpp: 1 of 36000 UAV-steps around a random-walk target in a
+// city of blocks up to 70 m breaks it, reported kInfeasible; a target chasing the nearest UAV
+// corners one more often, always reported kInfeasible);
 // with kReachableSet neighbours nothing is guaranteed about them (see the fallback).
 //
 // Solver (deterministic; no allocation per call once a thread has planned for a network that large):
@@ -84,10 +85,26 @@
 //      best candidate: move to the best strict improvement, else halve the step, from
 //      refine_initial_step_fraction * (ball radius) down to refine_min_step_m, at most
 //      refine_max_evaluations trials.
+//   5. Blind plateau (tier 0, valid target, and this UAV's own radar gives no information from ANY
+//      tier-0 candidate: the target is out of its line of sight or beyond its detection range from
+//      everywhere it can reach this slot; add_radar_information is all-or-nothing, so the criterion
+//      is the same, the neighbours' and the prior's, at every candidate). The tier-0 score becomes the
+//      closeness -|l'_xy - T_xy|, minus the GROUND range (same candidates, same tie-break, same
+//      pattern search), i.e. the closest horizontal approach to the predicted target that meets
+//      H1-H6 and L1-L3; ties (vertical moves) go to the least motion, so the UAV keeps its altitude.
+//      Why: the least motion would hold the UAV there for good (at rest its reach, a_max dt^2, is
+//      smallest, and the criterion never points out of the plateau), while closing the ground range
+//      shortens the range (beyond detection) and, for a radar above the roofs, steepens the line of
+//      sight over the building that hides the target. (Closing the slant range instead moves along
+//      the blocked line of sight, keeping its elevation, and first sinks to the altitude floor.) L3
+//      stops the approach at the target reserve (about d_safe + V dt at rest). Lexicographic on
+//      purpose: it changes no decision where any candidate sees the target (a surrogate information
+//      mixed into the criterion would, and would need a noise law where the model says there is no
+//      detection).
 //   Tie-break: a candidate replaces the best if its score exceeds the best by more than
 //   tie_tolerance * max(1, |best|); within that, the one with the shorter displacement wins (by more
-//   than 1e-9 m), and otherwise the earlier in the fixed order stays. So equal-information choices
-//   (a target nobody can see) resolve to the least motion: hold when hold is feasible.
+//   than 1e-9 m), and otherwise the earlier in the fixed order stays. So equal scores resolve to the
+//   least motion: hold when hold is feasible (a blind UAV already at its closest approach holds).
 // Fallback when no candidate meets H1-H6 (the inputs are infeasible: the UAV starts inside d_safe or
 // inside another's separation, faster than v_max + a dt, or with a blocked braking path), status
 // kInfeasible: the candidate that first keeps the vehicle's own limits (least H1-H2 violation: 0
@@ -98,8 +115,12 @@
 // hold and brake are candidates, w(l') <= w(brake), i.e. <= w(l) whenever the UAV can stop within
 // the slot (|v| <= a dt) and its H3-H4 and L1 are met: it never worsens the violation it can avoid.
 // Other outcomes (never NaN):
-//   - every tier-0 candidate gives the same criterion (nobody sees the target, e.g. it is inside a
-//     building): the least motion, status kNoInformationGain, no refinement;
+//   - this UAV sees the target from no tier-0 candidate (step 5; e.g. it is inside a building, or
+//     behind one as seen from here): the closest approach, status kNoInformationGain,
+//     own_information_candidates 0;
+//   - every tier-0 candidate gives the same criterion although the own radar contributes (the
+//     information is negligible against the prior, to tie_tolerance): the least motion, status
+//     kNoInformationGain, no refinement;
 //   - target prediction not finite: no information, no safety constraint, least feasible motion;
 //     status kInvalidTarget;
 //   - a UAV's own pose not finite: drn::InputError (a caller bug, not a geometry).
@@ -180,7 +201,8 @@ struct PlanningProblem {
 
 enum class PlanStatus {
   kOptimised,          ///< H1-H6 met (best of its tier; tier 0 refined)
-  kNoInformationGain,  ///< every feasible candidate gives the same criterion: least motion (hold if feasible)
+  kNoInformationGain,  ///< tier 0 with a flat criterion: closest approach to the target if the UAV's own
+                       ///< radar sees it from no candidate, else (equal values) least motion
   kInfeasible,         ///< no candidate meets H1-H6: the fallback (least worst violation) returned
   kInvalidTarget,      ///< target prediction not finite: treated as unknown, least feasible motion
 };
@@ -199,6 +221,10 @@ struct PlanResult {
   bool target_reserve_kept = true;    ///< L3 met too (tier 0)
   bool separation_guard_kept = true;  ///< H5 met (kept for older callers; false only when kInfeasible)
   int evaluations = 0;                ///< candidates and refinement trials evaluated
+  /// Tier-0 candidates (before refinement) at which this UAV's own radar gives information about the
+  /// predicted target; 0 in tier 0 with a valid target = the blind plateau (closest approach, see the
+  /// header comment). 0 as well in the other tiers and with an invalid target (not counted there).
+  int own_information_candidates = 0;
 };
 
 /// How far a waypoint is from the constraints (m; each term the distance by which a constraint is
@@ -244,7 +270,8 @@ class WaypointPlanner {
  private:
   struct Context;
   void make_context(const PlanningProblem& problem, Context& ctx) const;
-  double evaluate(const Context& ctx, const Eigen::Vector3d& p) const;
+  /// Criterion at p; *own_components (if given) = the components this UAV's own radar contributed there.
+  double evaluate(const Context& ctx, const Eigen::Vector3d& p, int* own_components = nullptr) const;
   ConstraintViolation violation(const Context& ctx, const Eigen::Vector3d& p) const;
   Eigen::Vector3d repair(const Context& ctx, const Eigen::Vector3d& p, bool push_out = true) const;
 
