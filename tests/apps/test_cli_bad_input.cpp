@@ -12,11 +12,11 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "run_drn.hpp"
+#include "test_files.hpp"
 
 namespace {
 
@@ -53,10 +53,7 @@ class CliBadInput : public ::testing::Test {
   }
   // A 6-slot version of the default scenario (runs in ~0.1 s).
   std::string short_scenario() const {
-    std::ifstream in(std::string(DRN_SOURCE_DIR) + "/scenarios/default.json");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    std::string text = ss.str();
+    std::string text = ::drn::test::read_file(std::string(DRN_SOURCE_DIR) + "/scenarios/default.json");
     const auto at = text.find("\"slots\": 200");
     EXPECT_NE(at, std::string::npos);
     text.replace(at, 12, "\"slots\": 6");

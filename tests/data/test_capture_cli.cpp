@@ -63,7 +63,7 @@ struct Fixture {
 TEST(ConvertCli, BinToNpyAndBackIsExact) {
   Fixture fx;
   ASSERT_EQ(run_drn({"convert", fx.p("in.bin"), fx.p("out.npy"), "--radar", fx.p("radar.cfg")}).exit_code, 0);
-  const std::string npy = test::read_bytes(fx.dir / "out.npy");
+  const std::string npy = test::read_file(fx.dir / "out.npy");
   // .npy v1: 10-byte preamble, then the dict; the data section is complex64 pairs in C order.
   ASSERT_GT(npy.size(), 10u);
   const std::size_t header = 10 + (static_cast<unsigned char>(npy[8]) | static_cast<unsigned char>(npy[9]) << 8);
@@ -81,11 +81,11 @@ TEST(ConvertCli, BinToNpyAndBackIsExact) {
   EXPECT_EQ(bad, 0u);
 
   ASSERT_EQ(run_drn({"convert", fx.p("out.npy"), fx.p("back.bin"), "--radar", fx.p("radar.cfg")}).exit_code, 0);
-  EXPECT_EQ(test::read_bytes(fx.dir / "back.bin"), fx.bin);
+  EXPECT_EQ(test::read_file(fx.dir / "back.bin"), fx.bin);
   // The same .bin read as Q first swaps I and Q in the cube.
   ASSERT_EQ(run_drn({"convert", fx.p("in.bin"), fx.p("swapped.npy"), "--q-first", "--radar", fx.p("radar.cfg")}).exit_code,
             0);
-  const std::string sw = test::read_bytes(fx.dir / "swapped.npy");
+  const std::string sw = test::read_file(fx.dir / "swapped.npy");
   float re0, im0;
   std::memcpy(&re0, sw.data() + header, 4);
   std::memcpy(&im0, sw.data() + header + 4, 4);
@@ -112,7 +112,7 @@ TEST(ConvertCli, PacketRecordingWithLossNeedsZeroFill) {
   ASSERT_EQ(run_drn({"convert", fx.p("out.npy"), fx.p("back.bin"), "--radar", fx.p("radar.cfg")}).exit_code, 0);
   std::string want = fx.bin;
   std::fill(want.begin() + 1024, want.begin() + 2048, '\0');
-  EXPECT_EQ(test::read_bytes(fx.dir / "back.bin"), want);
+  EXPECT_EQ(test::read_file(fx.dir / "back.bin"), want);
 }
 
 TEST(ConvertCli, BadInputExitsTwoAndLeavesNoOutput) {
@@ -139,7 +139,7 @@ TEST(ConvertCli, BadInputExitsTwoAndLeavesNoOutput) {
           << "left behind: " << name << " by " << c;
     }
   }
-  EXPECT_EQ(test::read_bytes(fx.dir / "in.bin"), fx.bin);
+  EXPECT_EQ(test::read_file(fx.dir / "in.bin"), fx.bin);
 }
 
 }  // namespace

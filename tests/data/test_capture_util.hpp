@@ -1,18 +1,18 @@
 #pragma once
 // Helpers of the capture tests: small radar configurations built directly (no .cfg parser), a
-// scratch directory, and whole-file byte I/O written plainly so it does not share code with the
-// readers under test.
+// scratch directory, and whole-file byte writes (reads: read_file of tests/support) written plainly
+// so they do not share code with the readers under test.
 #include <unistd.h>
 
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
 #include "drn/data/radar_config.hpp"
+#include "test_files.hpp"  // read_file
 
 namespace drn::test {
 
@@ -89,10 +89,6 @@ inline void write_bytes(const std::filesystem::path& path, const std::string& by
 template <class T>
 inline void write_vector(const std::filesystem::path& path, const std::vector<T>& v) {
   write_bytes(path, v.data(), v.size() * sizeof(T));
-}
-inline std::string read_bytes(const std::filesystem::path& path) {
-  std::ifstream f(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
 }
 
 }  // namespace drn::test

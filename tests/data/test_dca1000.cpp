@@ -417,7 +417,7 @@ TEST(Dca1000Packets, CompleteRecordingReassemblesToTheStream) {
     EXPECT_EQ(rep.packets_read, 16u);
     EXPECT_EQ(rep.lost_packets, 0u);
     EXPECT_EQ(rep.bytes_written, 1000u);
-    EXPECT_EQ(test::read_bytes(dir / "out.bin"), stream);
+    EXPECT_EQ(test::read_file(dir / "out.bin"), stream);
   }
 }
 
@@ -452,7 +452,7 @@ TEST(Dca1000Packets, ZeroFillKeepsEveryByteAtItsOffset) {
   for (auto [a, b] : {std::pair{0, 64}, std::pair{128, 256}, std::pair{512, 576}}) {
     std::fill(want.begin() + a, want.begin() + b, '\0');
   }
-  EXPECT_EQ(test::read_bytes(dir / "out.bin"), want);
+  EXPECT_EQ(test::read_file(dir / "out.bin"), want);
 }
 
 TEST(Dca1000Packets, ReassembledStreamReadsAsCapture) {

@@ -334,7 +334,7 @@ TEST(NpyRealCapture, OpenRadarDopplerExampleLoadsWithReinterpretation) {
   r->read_frame(0, cube);
 
   // Independent check: the raw doubles read plainly from the file, mapped by the formula.
-  const std::string bytes = test::read_bytes(path);
+  const std::string bytes = test::read_file(path);
   const std::size_t n = 128 * 8 * 128;
   ASSERT_EQ(bytes.size(), 128 + 16 * n);  // v1 header of 128 bytes, then the data
   std::size_t bad = 0, above = 0;
@@ -375,7 +375,7 @@ TEST(NpyWriter, CanonicalComplex64RoundTripAndHeaderPatchedAtCommit) {
     w->commit();
   }
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"o.npy"});
-  const std::string bytes = test::read_bytes(dir / "o.npy");
+  const std::string bytes = test::read_file(dir / "o.npy");
   const auto h = parse_npy_header({reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size()}, "o.npy");
   EXPECT_EQ(h.major_version, 1);
   EXPECT_EQ(h.descr, "<c8");

@@ -15,6 +15,7 @@
 #include "drn/data/errors.hpp"
 #include "drn/data/radar_config.hpp"
 #include "run_drn.hpp"
+#include "test_files.hpp"
 
 namespace {
 
@@ -30,12 +31,7 @@ const std::string kDefaultCfg = "configs/awr1843_drone.cfg";
 constexpr double kRel = 1e-13;
 #define EXPECT_REL(actual, expected) EXPECT_NEAR((actual), (expected), kRel * std::fabs(expected))
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using drn::test::read_file;
 
 // A minimal valid configuration that each invalid-input test breaks in one place. Line numbers
 // matter for the messages: line 1 channelCfg ... line 8 frameCfg.

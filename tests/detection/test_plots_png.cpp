@@ -11,7 +11,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -25,6 +24,7 @@
 #include "drn/detection/plots.hpp"
 #include "drn/image/raster.hpp"
 #include "run_drn.hpp"
+#include "test_files.hpp"
 
 namespace drn {
 namespace {
@@ -71,8 +71,8 @@ TEST(HeatmapPng, PaletteImageShowsTheColourMapOfEveryCell) {
   axes.dynamic_range_db = 60.0;
   const fs::path path = fs::temp_directory_path() / ("drn_test_heatmap_" + std::to_string(::getpid()) + ".png");
   write_heatmap_png(path, v, rows, cols, axes, {});
-  std::ifstream in(path, std::ios::binary);
-  const std::vector<std::uint8_t> png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string bytes = test::read_file(path);
+  const std::vector<std::uint8_t> png(bytes.begin(), bytes.end());
   fs::remove(path);
   ASSERT_GT(png.size(), 26u);
   EXPECT_EQ(png[25], 3) << "IHDR colour type: palette";
@@ -129,12 +129,7 @@ TEST(HeatmapPng, DrnProcessLoadsNoOpenCVLibrary) {
   // LD_DEBUG_OUTPUT writes one file per process: trace.PID.
   std::string log;
   for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().filename().string().rfind("ld_trace.", 0) == 0) {
-      std::ifstream f(e.path());
-      std::stringstream ss;
-      ss << f.rdbuf();
-      log += ss.str();
-    }
+    if (e.path().filename().string().rfind("ld_trace.", 0) == 0) log += test::read_file(e.path());
   ASSERT_NE(log.find("calling init: "), std::string::npos) << "no loader trace: LD_DEBUG unsupported?";
   ASSERT_NE(log.find("libpng"), std::string::npos) << "the trace does not list libpng, which drn loads";
   std::istringstream lines(log);

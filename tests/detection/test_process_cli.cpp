@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -15,6 +14,7 @@
 #include "detection_test_util.hpp"
 #include "drn/data/capture.hpp"
 #include "run_drn.hpp"
+#include "test_files.hpp"
 
 namespace drn {
 namespace {
@@ -22,6 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 using test::Args;
+using test::read_file;
 using test::run_drn;
 
 class ProcessCli : public ::testing::Test {
@@ -62,13 +63,6 @@ TEST_F(ProcessCli, WritesCsvAndReadablePngs) {
     EXPECT_GT(img.cols, 600);
     EXPECT_GT(img.rows, 400);
   }
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
 }
 
 // The workers hand frames to the CSV writer out of order; the file must not depend on their number.
@@ -132,8 +126,7 @@ TEST_F(ProcessCli, BadInputExitsTwoAndWritesNothing) {
   fs::create_directories(out);
   // a truncated .npy: the header promises more frames than the file holds
   {
-    std::ifstream in(dir_ / "capture.npy", std::ios::binary);
-    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    const std::string bytes = read_file(dir_ / "capture.npy");
     std::ofstream(dir_ / "short.npy", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   }
   const Args common = {"--radar", cfg_.string(), "--out", out.string(), "--fft-plan", "estimate"};

@@ -1,7 +1,7 @@
 # tests of drn::microdoppler (helper microdoppler)
 drn_add_test(test_microdoppler_spectrogram SOURCES test_microdoppler_spectrogram.cpp LIBS drn::microdoppler drn_opencv::core)
 drn_add_test(test_microdoppler_rotor SOURCES test_microdoppler_rotor.cpp LIBS drn::microdoppler)
-drn_add_test(test_microdoppler_classifier SOURCES test_microdoppler_classifier.cpp LIBS drn::microdoppler)
+drn_add_test(test_microdoppler_classifier SOURCES test_microdoppler_classifier.cpp LIBS drn::microdoppler drn_test_support)
 drn_add_test(test_microdoppler_alloc SOURCES test_microdoppler_alloc.cpp LIBS drn::microdoppler)
 drn_add_test(test_microdoppler_cli SOURCES test_microdoppler_cli.cpp LIBS drn::microdoppler drn_test_support)
 add_dependencies(test_microdoppler_cli drn)

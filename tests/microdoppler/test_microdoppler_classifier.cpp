@@ -4,12 +4,12 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include "drn/data/errors.hpp"
 #include "drn/microdoppler/classifier.hpp"
 #include "drn/microdoppler/study.hpp"
+#include "test_files.hpp"
 
 namespace drn {
 namespace {
@@ -17,12 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 const char* kModel = "models/microdoppler_rtrees.yml.gz";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using drn::test::read_file;
 
 TEST(MicroDopplerClassifier, CommittedModelHeldOutAccuracyAtTenDbAndAbove) {
   // 96 dwells (24 per class) of seed 4242 -- training used seed 1 (see the model's provenance) and
@@ -70,7 +65,7 @@ TEST(MicroDopplerClassifier, TrainingIsDeterministic) {
   fs::create_directories(dir);
   MicroDopplerClassifier::train(d1.features, d1.labels, ModelKind::kRandomTrees, 5).save(dir / "a.yml");
   MicroDopplerClassifier::train(d2.features, d2.labels, ModelKind::kRandomTrees, 5).save(dir / "b.yml");
-  EXPECT_EQ(slurp(dir / "a.yml"), slurp(dir / "b.yml"));
+  EXPECT_EQ(read_file(dir / "a.yml"), read_file(dir / "b.yml"));
   // and it reads back to the same predictions
   const MicroDopplerClassifier back = MicroDopplerClassifier::load(dir / "a.yml");
   const MicroDopplerClassifier again = MicroDopplerClassifier::load(dir / "b.yml");
@@ -90,7 +85,7 @@ TEST(MicroDopplerClassifier, ModelFileOfAnotherVersionIsRefused) {
   const LabelledDwells d = generate_labelled_dwells(default_micro_doppler_radar(), spec);
   MicroDopplerClassifier::train(d.features, d.labels, ModelKind::kRandomTrees, 6).save(dir / "v1.yml");
   EXPECT_NO_THROW(MicroDopplerClassifier::load(dir / "v1.yml"));
-  std::string text = slurp(dir / "v1.yml");
+  std::string text = read_file(dir / "v1.yml");
   const std::string key = "format_version: 1";
   const auto at = text.find(key);
   ASSERT_NE(at, std::string::npos);

@@ -4,12 +4,12 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include <unistd.h>
 
 #include "run_drn.hpp"
+#include "test_files.hpp"
 
 namespace {
 
@@ -78,10 +78,7 @@ TEST_F(MicroDopplerCli, BadInputExitsWithTwoAndLeavesNoOutput) {
   // a model file of another version
   const std::string v1 = (dir_ / "v1.yml").string();
   ASSERT_EQ(run_drn({"microdoppler", "train", "--dwells", "8", "--seed", "4", "--out", v1}).exit_code, 0);
-  std::ifstream in(v1);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
+  std::string text = drn::test::read_file(v1);
   text.replace(text.find("format_version: 1"), 17, "format_version: 7");
   std::ofstream(dir_ / "v7.yml") << text;
   DrnRun e = run_drn({"microdoppler", "eval", "--model", (dir_ / "v7.yml").string(), "--dwells", "4"});
