@@ -1315,15 +1315,25 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
   const SynthKernels& k = select_kernels(kernels_);
   const std::size_t pad = padded_samples_;
 
-  // The accumulation starts from the thermal noise (or zero), then every tone is added.
-  if (opt.noise) {
-    k.seed_lanes(chirp_key ^ kThermal, noise_rng);
-    for (std::size_t r = 0; r < shape_.rx; ++r)
-      k.fill_noise(acc_re_.data() + r * pad, acc_im_.data() + r * pad, pad, noise_sigma, noise_rng);
-  } else {
-    std::fill(acc_re_.begin(), acc_re_.end(), 0.0f);
-    std::fill(acc_im_.begin(), acc_im_.end(), 0.0f);
-  }
+  // The accumulation of each row starts from the thermal noise (or zero), then every tone is added
+  // (rows in order r = 0, 1, ..: the noise stream continues from one row to the next).
+  if (opt.noise) k.seed_lanes(chirp_key ^ kThermal, noise_rng);
+  auto start_row = [&](std::size_t r) {
+    float* re = acc_re_.data() + r * pad;
+    float* im = acc_im_.data() + r * pad;
+    if (opt.noise) {
+      k.fill_noise(re, im, pad, noise_sigma, noise_rng);
+    } else {
+      std::fill(re, re + pad, 0.0f);
+      std::fill(im, im + pad, 0.0f);
+    }
+  };
+  auto write_row = [&](std::size_t r) {
+    float* re = acc_re_.data() + r * pad;
+    float* im = acc_im_.data() + r * pad;
+    if (!complex_adc_) std::fill(im, im + ns, 0.0f);  // real ADC: real part only
+    stats.clipped_samples += k.write_chirp(out.chirp(loop, slot, r).data(), re, im, ns, opt.quantization, lo, hi);
+  };
   // Tone setup, batched: per contributing scatterer its complex gain and range beat, per tone
   // (scatterer, rx, tx) its carrier phase f_a tau and antenna beat term; then the phasors of all of
   // them in two vectorised passes, and the recurrence steps of every tone.
@@ -1429,10 +1439,17 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
                       ts.z0_im.data(),  ts.cheb_c.data(), ts.z_blocks.data(),  stride};
 
   if (!opt.phase_noise) {
-    // Every RX row gets its tones in the order (scatterer, tx).
-    for (std::size_t r = 0; r < nrx; ++r)
+    // Row by row: noise, the row's tones in the order (scatterer, tx), quantisation and the cube
+    // write. The same values as the three passes over all rows (until 2026-12-18); the row stays
+    // in L1 and the cube's non-temporal stores (2 KB per row) leave between the rows' arithmetic
+    // instead of in one 8 KB burst per chirp.
+    for (std::size_t r = 0; r < nrx; ++r) {
+      start_row(r);
       k.add_tones(acc_re_.data() + r * pad, acc_im_.data() + r * pad, pad, view, r * row_tones, row_tones);
+      write_row(r);
+    }
   } else {
+    for (std::size_t r = 0; r < nrx; ++r) start_row(r);
     for (std::size_t sc = 0; sc < nsc; ++sc) {
       const double range = ts.range_m[sc];
       // Residual phase phi(t_n) - phi(t_n - tau) with tau = (q + f) Ts: q whole LO increments plus
@@ -1461,13 +1478,7 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
         }
       }
     }
-  }
-
-  for (std::size_t r = 0; r < shape_.rx; ++r) {
-    float* re = acc_re_.data() + r * pad;
-    float* im = acc_im_.data() + r * pad;
-    if (!complex_adc_) std::fill(im, im + ns, 0.0f);  // real ADC: real part only
-    stats.clipped_samples += k.write_chirp(out.chirp(loop, slot, r).data(), re, im, ns, opt.quantization, lo, hi);
+    for (std::size_t r = 0; r < nrx; ++r) write_row(r);
   }
 }
 
