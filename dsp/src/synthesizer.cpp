@@ -993,11 +993,21 @@ DRN_INLINE std::size_t write_chirp_body(cf32* dst, const float* re, const float*
       bottom = lo_part < bottom ? lo_part : bottom;
     }
   }
-  float top_s = lo, bottom_s = hi;
-  for (std::size_t k = 0; k < W; ++k) {
-    top_s = std::max(top_s, top[k]);
-    bottom_s = std::min(bottom_s, bottom[k]);
+  // The lanes' extremes by halving trees (depth log2 W, not a chain of W dependent max/min: ~50
+  // cycles of latency per row until 2026-12-18). The lanes hold no NaN, so any order gives the same
+  // value up to the sign of a zero, which the comparisons below do not see.
+  float top_l[W], bottom_l[W];
+  std::memcpy(top_l, &top, sizeof top);
+  std::memcpy(bottom_l, &bottom, sizeof bottom);
+  #pragma GCC unroll 16
+  for (std::size_t w = W / 2; w >= 1; w /= 2) {
+    #pragma GCC unroll 16
+    for (std::size_t k = 0; k < w; ++k) {
+      top_l[k] = std::max(top_l[k], top_l[k + w]);
+      bottom_l[k] = std::min(bottom_l[k], bottom_l[k + w]);
+    }
   }
+  float top_s = std::max(lo, top_l[0]), bottom_s = std::min(hi, bottom_l[0]);
   const bool in_range = top_s <= hi && bottom_s >= lo;  // (vector part only; the tail clamps always)
   for (; n + W <= count; n += W) {
     F r = loadv<F>(re + n), i = loadv<F>(im + n);
