@@ -27,11 +27,7 @@ using drn::test::DrnRun;
 
 class CliBadInput : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::path(DRN_BINARY_DIR) / "test_cli_bad_input" / ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = ::drn::test::fresh_test_dir("test_cli_bad_input"); }
   // Runs drn from the repository root under a 60 s limit and a 102.4 MB limit per written file: a
   // hang (as --snr-step 1e-300 was) fails the test with code 124 instead of stalling the suite, and a
   // regression of the disk-space check dies of SIGXFSZ instead of filling the disk (the previous

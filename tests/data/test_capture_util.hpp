@@ -1,9 +1,7 @@
 #pragma once
-// Helpers of the capture tests: small radar configurations built directly (no .cfg parser), a
-// scratch directory, and whole-file byte writes (reads: read_file of tests/support) written plainly
-// so they do not share code with the readers under test.
-#include <unistd.h>
-
+// Helpers of the capture tests: small radar configurations built directly (no .cfg parser) and
+// whole-file byte writes, written plainly so they do not share code with the readers under test
+// (the scratch directory and whole-file reads: tests/support/test_files.hpp).
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -12,7 +10,7 @@
 #include <vector>
 
 #include "drn/data/radar_config.hpp"
-#include "test_files.hpp"  // read_file
+#include "test_files.hpp"  // read_file, ScratchDir
 
 namespace drn::test {
 
@@ -42,42 +40,6 @@ inline RadarConfig small_config(int loops, int slots, int rx, int samples,
   c.sample_swap = q_first ? 1 : 0;
   return c;
 }
-
-/// A fresh scratch directory, removed with its contents at scope exit. On tmpfs (/dev/shm) when
-/// there is one: the fuzz loops rewrite a file thousands of times, and ext4 flushes a file that is
-/// truncated and rewritten (auto_da_alloc), which costs milliseconds each time.
-class ScratchDir {
- public:
-  explicit ScratchDir(const std::string& tag) {
-    std::error_code ec;
-    const std::filesystem::path base =
-        std::filesystem::is_directory("/dev/shm", ec) ? std::filesystem::path("/dev/shm")
-                                                      : std::filesystem::temp_directory_path();
-    path_ = base /
-            ("drn-capture-" + tag + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter()++));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-  const std::filesystem::path& path() const { return path_; }
-  /// Every file name in the directory (to show that no temporary file was left behind).
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : std::filesystem::directory_iterator(path_)) names.push_back(e.path().filename().string());
-    return names;
-  }
-
- private:
-  static int& counter() {
-    static int n = 0;
-    return n;
-  }
-  std::filesystem::path path_;
-};
 
 inline void write_bytes(const std::filesystem::path& path, const void* data, std::size_t n) {
   std::ofstream f(path, std::ios::binary | std::ios::trunc);

@@ -10,7 +10,6 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "drn/data/errors.hpp"
 #include "drn/data/radar_config.hpp"
@@ -832,8 +831,7 @@ TEST(DrnInfo, PrintsTheDerivedFiguresOfTheDefaultConfig) {
 }
 
 TEST(DrnInfo, BadConfigExitsWithCodeTwoAndTheMessage) {
-  const auto dir = std::filesystem::temp_directory_path() / ("drn_test_info_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const drn::test::ScratchDir dir("info", drn::test::ScratchDir::Medium::kTempDir);
   const auto bad = dir / "bad.cfg";
   std::ofstream(bad) << replace_line(kBase, 4, "profileCfg 0 77 7 6 60 0 0 100 1 256 5000 0 0 30");
   const DrnRun r = run_drn({"info", "--radar", bad.string()});
@@ -849,7 +847,6 @@ TEST(DrnInfo, BadConfigExitsWithCodeTwoAndTheMessage) {
   const DrnRun j = run_drn({"info", "--radar", "configs/awr1843_drone.json", "--board", "ula"});
   EXPECT_EQ(j.exit_code, 0) << j.out;
   EXPECT_HAS(j.out, "12 elements at half-wavelength spacing");
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

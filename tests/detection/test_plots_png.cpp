@@ -111,9 +111,7 @@ TEST(HeatmapPng, PaletteImageShowsTheColourMapOfEveryCell) {
 // start or by dlopen, is listed ("calling init: PATH"); none may be OpenCV's. The trace must list
 // libpng (the PNG encoder's library) and the PNGs must exist, or the check would prove nothing.
 TEST(HeatmapPng, DrnProcessLoadsNoOpenCVLibrary) {
-  const fs::path dir = fs::path(DRN_BINARY_DIR) / "test_plots_png_no_opencv";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = test::fresh_test_dir("test_plots_png");
   const fs::path cfg = dir / "radar.cfg";
   std::ofstream(cfg) << test::radar_cfg_text(64, 32, {0, 2, 1});
   test::write_point_target_capture(dir / "capture.npy", load_radar(cfg), {{40, 1.5, 0.3, 0.1, 0}}, 2);

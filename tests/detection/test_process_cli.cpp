@@ -28,9 +28,7 @@ using test::run_drn;
 class ProcessCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(DRN_BINARY_DIR) / "test_process_cli" / ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = test::fresh_test_dir("test_process_cli");
     cfg_ = dir_ / "radar.cfg";
     std::ofstream(cfg_) << test::radar_cfg_text(64, 32, {0, 2, 1});
     test::write_point_target_capture(dir_ / "capture.npy", load_radar(cfg_),

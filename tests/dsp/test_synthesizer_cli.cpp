@@ -1,7 +1,6 @@
 // `drn synth`: writes the capture, the .cfg and the truth beside it, and on bad input exits with
 // code 2 leaving no output behind.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -13,6 +12,7 @@
 #include "drn/dsp/scene.hpp"
 #include "drn/dsp/synthesizer.hpp"
 #include "run_drn.hpp"
+#include "test_files.hpp"
 
 namespace drn {
 namespace {
@@ -24,13 +24,8 @@ using test::run_drn;
 
 class SynthCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("drn_synth_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  const test::ScratchDir scratch_{"synth-cli", test::ScratchDir::Medium::kTempDir};
+  const fs::path dir_ = scratch_.path();
 
   /// Runs `drn synth ARGS`; its stderr is kept apart from stdout (DrnRun::err).
   static DrnRun synth(const Args& args) {
@@ -44,7 +39,6 @@ class SynthCli : public ::testing::Test {
     for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
     return names;
   }
-  fs::path dir_;
 };
 
 TEST_F(SynthCli, WritesCaptureConfigAndTruth) {

@@ -61,8 +61,7 @@ TEST(MicroDopplerClassifier, TrainingIsDeterministic) {
   spec.threads = 2;  // the worker count must not matter
   const LabelledDwells d2 = generate_labelled_dwells(default_micro_doppler_radar(), spec);
   ASSERT_EQ(d1.features, d2.features);
-  const fs::path dir = fs::temp_directory_path() / "drn_md_train_test";
-  fs::create_directories(dir);
+  const drn::test::ScratchDir dir("md-train", drn::test::ScratchDir::Medium::kTempDir);
   MicroDopplerClassifier::train(d1.features, d1.labels, ModelKind::kRandomTrees, 5).save(dir / "a.yml");
   MicroDopplerClassifier::train(d2.features, d2.labels, ModelKind::kRandomTrees, 5).save(dir / "b.yml");
   EXPECT_EQ(read_file(dir / "a.yml"), read_file(dir / "b.yml"));
@@ -73,12 +72,10 @@ TEST(MicroDopplerClassifier, TrainingIsDeterministic) {
     EXPECT_EQ(back.predict(f).target_class, again.predict(f).target_class);
     EXPECT_EQ(back.predict(f).probability, again.predict(f).probability);
   }
-  fs::remove_all(dir);
 }
 
 TEST(MicroDopplerClassifier, ModelFileOfAnotherVersionIsRefused) {
-  const fs::path dir = fs::temp_directory_path() / "drn_md_version_test";
-  fs::create_directories(dir);
+  const drn::test::ScratchDir dir("md-version", drn::test::ScratchDir::Medium::kTempDir);
   StudySpec spec;
   spec.seed = 6;
   spec.dwells = 8;
@@ -105,7 +102,6 @@ TEST(MicroDopplerClassifier, ModelFileOfAnotherVersionIsRefused) {
   { std::ofstream(dir / "other.yml") << "%YAML:1.0\n---\nformat: something-else\nformat_version: 1\n"; }
   EXPECT_THROW(MicroDopplerClassifier::load(dir / "other.yml"), InputError);
   EXPECT_THROW(MicroDopplerClassifier::load(dir / "missing.yml"), InputError);
-  fs::remove_all(dir);
 }
 
 TEST(MicroDopplerClassifier, TrainingInputErrors) {

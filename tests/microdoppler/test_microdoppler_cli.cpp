@@ -6,8 +6,6 @@
 #include <fstream>
 #include <string>
 
-#include <unistd.h>
-
 #include "run_drn.hpp"
 #include "test_files.hpp"
 
@@ -27,16 +25,9 @@ std::string last_line(const std::string& s) {
 
 class MicroDopplerCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    // Per test and process, so that tests run in parallel by CTest do not remove each other's files.
-    dir_ = fs::temp_directory_path() /
-           ("drn_md_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  // Per test and process, so that tests run in parallel by CTest do not remove each other's files.
+  const drn::test::ScratchDir scratch_{"md-cli", drn::test::ScratchDir::Medium::kTempDir};
+  const fs::path dir_ = scratch_.path();
 };
 
 TEST_F(MicroDopplerCli, SynthThenClassifyOnTheSecondProfile) {
