@@ -474,6 +474,17 @@ void Tracker::coast_from_last_position() {
   // the initiation prior (zero mean, velocity_prior_covariance(), uncorrelated with the position),
   // so the coasting estimate stays where the target was last known and its covariance grows with the
   // prior speed, instead of flying off along a wrong velocity.
+  // Keeping the last velocity (coasting on by the motion model) or decaying it towards the prior's
+  // zero mean (an Ornstein-Uhlenbeck velocity with 42 s, the heading correlation time that the IMM's
+  // mode chain of +-8 deg/s turns implies) is the better estimator only while that velocity still
+  // tells something about the target's. Measured
+  // (18 Dec, single radar of the default scenario, 30 runs, 56 losses): at the loss a track's velocity
+  // is 0.83 m/s rms against the target's 1.5, its mean dot product with the true velocity 0.41 m^2/s^2
+  // of 2.25 (0.95 with the target's velocity 15 s earlier: the hidden target has turned since);
+  // over the lost slots kept / decayed gave a velocity error of 1.471 / 1.468 m/s against the reset's
+  // 1.500, Table 1 (100 runs) single 1.160 -> 1.158 / 1.157 m/s (paired s.e. 0.006), and keeping it
+  // raised the single radar's NEES 4.34 -> 5.47 (the motion model's covariance does not grow with the
+  // turns the target makes while hidden). Not adopted: no gain to pay for a second coasting model.
   StateVector x = filter_.state();
   StateMatrix P = filter_.covariance();
   x.tail<3>().setZero();
