@@ -1,6 +1,7 @@
 // Chirp-train synthesizer: one frame of the default scene (4 targets, 7 scatterers, thermal noise,
-// 16-bit quantisation, range migration), read as a ratio to BM_RangeDoppler of the same cube
-// (issue 2: "well under the time it takes to process it").
+// 16-bit quantisation, range migration), read as a ratio to BM_Frame/awr1843 (bench_chain.cpp: the
+// whole processing of the same cube) of the same run (issue 2: "well under the time it takes to
+// process it"; our bar: <= 0.5x).
 //  BM_Synthesize/<cube>            default scene as in scenes/default.json
 //  BM_SynthesizePortable/<cube>    default scene, baseline-ISA kernels (kPortable)
 //  BM_SynthesizeAvx2/<cube>        default scene, AVX2 clone (kAvx2; the default picks AVX-512 if present)
