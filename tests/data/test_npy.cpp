@@ -12,6 +12,7 @@
 #include "drn/data/errors.hpp"
 #include "drn/data/npy.hpp"
 #include "test_capture_util.hpp"
+#include "test_files.hpp"
 
 namespace drn {
 namespace {
@@ -322,8 +323,8 @@ TEST(NpyUnsignedWords, NonWordValuesAreRefusedWithTheOption) {
 }
 
 TEST(NpyRealCapture, OpenRadarDopplerExampleLoadsWithReinterpretation) {
-  const std::filesystem::path path = "../shared/data/openradar/doppler_example_1.npy";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "real capture " << path << " is absent";
+  const std::filesystem::path path = test::shared_data("openradar/doppler_example_1.npy");
+  DRN_SKIP_IF_ABSENT(path);
   // (128, 8, 128) complex128: 128 loops, 8 virtual channels = 2 TX slots x 4 RX, 128 samples.
   const auto config = small_config(128, 2, 4, 128);
   CaptureOptions opt;

@@ -2,7 +2,7 @@
 drn_add_test(test_detection_cfar SOURCES test_cfar.cpp LIBS drn::detection)
 drn_add_test(test_detection_measurement SOURCES test_measurement.cpp LIBS drn::detection)
 drn_add_test(test_detection_measurement_noise SOURCES test_measurement_noise.cpp LIBS drn::detection drn::dsp)
-drn_add_test(test_detection_frame_processor SOURCES test_frame_processor.cpp LIBS drn::detection drn::data)
+drn_add_test(test_detection_frame_processor SOURCES test_frame_processor.cpp LIBS drn::detection drn::data drn_test_support)
 drn_add_test(test_detection_zero_alloc SOURCES test_zero_alloc.cpp LIBS drn::detection drn::data)
 drn_add_test(test_detection_range_azimuth_map SOURCES test_range_azimuth_map.cpp LIBS drn::detection drn::data drn::dsp)
 drn_add_test(test_detection_plots_png SOURCES test_plots_png.cpp LIBS drn::detection drn::data drn::dsp drn::image drn_opencv::imgcodecs drn_opencv::imgproc drn_test_support)

@@ -19,6 +19,7 @@
 #include "drn/data/errors.hpp"
 #include "drn/detection/frame_processor.hpp"
 #include "drn/dsp/windows.hpp"
+#include "test_files.hpp"
 
 namespace drn {
 namespace {
@@ -357,8 +358,8 @@ TEST(NonFiniteSamples, AreRefusedNotReportedAsAnEmptyFrame) {
 // about bins, not metres): the strongest peak is the static reflector at zero Doppler (clutter
 // removal off), and a moving object shows as a detection well off zero Doppler.
 TEST(RealCapture, StaticReflectorAndMovingObjectDetected) {
-  const std::filesystem::path path = "../shared/data/openradar/doppler_example_1.npy";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not present";
+  const std::filesystem::path path = test::shared_data("openradar/doppler_example_1.npy");
+  DRN_SKIP_IF_ABSENT(path);
   const RadarConfig radar = test::small_radar(128, 128, {0, 2});
   CaptureOptions copt;
   copt.reinterpret_unsigned = true;

@@ -5,9 +5,12 @@
 //   write(dir / "a.npy"); ... dir.entries() ...
 //   const fs::path out = drn::test::fresh_test_dir("test_process_cli");  // kept for inspection
 //   const std::string bytes = drn::test::read_file(out / "detections.csv");
+//   DRN_SKIP_IF_ABSENT(drn::test::shared_data("openradar/doppler_example_1.npy"));
 //
 // Written plainly with the standard library, so that no test shares code with the drn readers and
 // writers it checks.
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -49,4 +52,18 @@ class ScratchDir {
 /// now, and kept after the test, so that what drn wrote there can be inspected in the build tree.
 std::filesystem::path fresh_test_dir(const std::string& group);
 
+/// ../shared/data/NAME: the project's shared data, beside the repository on the developers'
+/// machines and in CI (relative to the repository root, the tests' working directory).
+inline std::filesystem::path shared_data(const std::string& name) {
+  return std::filesystem::path("../shared/data") / name;
+}
+
 }  // namespace drn::test
+
+/// Skips the running test (GTEST_SKIP, with the reason) when PATH does not exist: for the shared
+/// data, which a bare clone does not have.
+#define DRN_SKIP_IF_ABSENT(path)                                                                   \
+  do {                                                                                             \
+    if (!std::filesystem::exists(path))                                                            \
+      GTEST_SKIP() << (path) << " is absent (../shared/data is laid beside the repository in CI)"; \
+  } while (0)
