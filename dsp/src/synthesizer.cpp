@@ -1166,6 +1166,14 @@ ChirpTrainSynthesizer::ChirpTrainSynthesizer(const RadarConfig& config, KernelCh
     }
     rx_.push_back(antenna_m(g.rx_h[bit], g.rx_v[bit], lambda_m_));
   }
+  // p_tx + p_rx of every (rx, tx) pair of each slot, once (the tone loop of synthesize_chirp added
+  // them per tone and chirp until 2026-12-18: the same sums).
+  slot_pairs_.resize(shape_.slots);
+  for (std::size_t m = 0; m < shape_.slots; ++m) {
+    for (const Eigen::Vector3d& p_rx : rx_) {
+      for (const Eigen::Vector3d& p_tx : slot_tx_[m]) slot_pairs_[m].push_back(p_tx + p_rx);
+    }
+  }
 
   const RadarHardware& hw = config.hardware;
   if (hw.adc_bits < 2 || hw.adc_bits > 16) {
@@ -1322,6 +1330,7 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
   const float noise_sigma = static_cast<float>(std::sqrt(noise_power_counts2()));
   const float lo = static_cast<float>(-full_scale_counts_), hi = static_cast<float>(full_scale_counts_ - 1.0);
   const std::vector<Eigen::Vector3d>& txs = slot_tx_[slot];
+  const std::vector<Eigen::Vector3d>& pairs = slot_pairs_[slot];
   const SynthKernels& k = select_kernels(kernels_);
   const std::size_t pad = padded_samples_;
 
@@ -1405,8 +1414,8 @@ void ChirpTrainSynthesizer::synthesize_chirp(const Scene& scene, std::size_t tot
       const Eigen::Vector3d& beat_u = block_beat_u[b - block_start];
       const double two_range = 2.0 * ts.range_m[b];
       for (std::size_t r = 0; r < nrx; ++r) {
-        for (const Eigen::Vector3d& p_tx : txs) {
-          const Eigen::Vector3d p = p_tx + rx_[r];
+        for (std::size_t x = 0; x < ntx; ++x) {
+          const Eigen::Vector3d& p = pairs[r * ntx + x];  // p_tx + p_rx
           const double p_dot_u = p.dot(u);
           // f_a tau = f_a (2 R - p.u) / c, by the product with f_a / c (no division per tone; the
           // rounding of f_a / c is 1e-16 relative: 3e-12 cycles at 3e4 cycles of delay).

@@ -141,6 +141,7 @@ class ChirpTrainSynthesizer {
   double noise_power_w_ = 0, counts2_per_watt_ = 0, full_scale_counts_ = 0;
   double phase_noise_diffusion_rad2_per_s_ = 0;  ///< D of the Wiener LO phase: var(phi(t+T)-phi(t)) = D T
   std::vector<std::vector<Eigen::Vector3d>> slot_tx_;
+  std::vector<std::vector<Eigen::Vector3d>> slot_pairs_;  ///< per slot, p_tx + p_rx in (rx, tx) order
   std::vector<Eigen::Vector3d> rx_;
   std::size_t total_tx_slots_ = 0;  ///< sum over slots of the TX count
 
