@@ -612,7 +612,9 @@ DRN_INLINE void for_each_block(std::size_t padded, Block&& block) {
 /// AVX-512 ran add_tones_body with 4 + 3 tones in flight, 36 vectors of state for 32 registers,
 /// the row loaded and stored per pass and the anchors made per tone and block in the kernel, with a
 /// conversion and five additions of zero on each broadcast: add_tones took 164 us per frame of the
-/// default scene, now 99 us, kernel harness, contended.)
+/// default scene, now 90 us, kernel harness, contended. Tried then and dropped: every tone's anchor
+/// pair of the block written to a scratch by a first loop, the recurrences run from it by a second,
+/// to shorten each tone's latency chain: no faster, 141 against 136 us.)
 template <std::size_t W>
 DRN_INLINE void add_tones_rows_body(float* re, float* im, std::size_t padded, const ToneView& view,
                                     std::size_t first, std::size_t count) {
