@@ -216,6 +216,7 @@ void require(bool ok, const std::string& source, const std::string& key, int val
 
 Scenario scenario_from_json(const json& j, const std::string& source) {
   Scenario s;
+  s.source = source;
   ObjectReader root(j, "", source);
   root.string("description", s.description);
   std::string sensing = to_string(s.sensing);

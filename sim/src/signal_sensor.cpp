@@ -33,7 +33,9 @@ class SignalPlanningNoise final : public planning::MeasurementNoiseModel {
 
 class SignalSensor final : public SensorModel {
  public:
-  SignalSensor(const Scenario& s, std::uint64_t seed)
+  // The radar file is read here, at run time: its errors are said with the scenario file and key (a
+  // function-try-block: the members' own constructors throw them).
+  SignalSensor(const Scenario& s, std::uint64_t seed) try
       : settings_(s.signal),
         radar_config_(signal_radar_config(s.signal)),
         options_(signal_processing_options(s.signal)),
@@ -46,6 +48,10 @@ class SignalSensor final : public SensorModel {
                                        0.5 * (s.target.bounds_min_m[1] + s.target.bounds_max_m[1]), s.target.start_m.z());
     fov_az_rad_ = s.signal.fov_azimuth_deg * kDeg;
     fov_el_rad_ = s.signal.fov_elevation_deg * kDeg;
+  } catch (const InputError& e) {
+    if (s.signal.radar.empty()) throw InputError(s.source + ": mode signal with the built-in radar: " + e.what());
+    throw InputError(s.source + ": key 'signal.radar' has value \"" + s.signal.radar +
+                     "\", expected a radar configuration the signal mode can use: " + e.what());
   }
 
   bool measure(const SensorContext& ctx, const TargetSample& target,

@@ -6,6 +6,7 @@
 #include <memory>
 #include <numbers>
 #include <random>
+#include <sstream>
 
 #include <Eigen/Cholesky>
 
@@ -64,10 +65,19 @@ std::vector<Eigen::Vector3d> uav_start_positions(const Scenario& s, const World&
       out.push_back(p);
       placed = true;
     }
-    if (!placed)
-      throw InputError("scenario: cannot place UAV " + std::to_string(i) +
-                       " inside the start sphere (uavs.start_centre_m, start_radius_m) within the altitude band, "
-                       "clear of buildings and separated from the others");
+    if (!placed) {
+      // Said with the file: the load-time checks (scenario.cpp, validate) refuse the start sets that
+      // certainly or almost surely fail; one that fails by chance, or is too crowded, ends here.
+      std::ostringstream os;
+      os << s.source << ": key 'uavs.start_radius_m' has value " << c.start_radius_m << " with uavs.start_centre_m ["
+         << c.start_centre_m.x() << ", " << c.start_centre_m.y() << ", " << c.start_centre_m.z() << "]: UAV " << i
+         << " of uavs.count " << c.count << " found no place in 10000 random tries inside the start sphere, within "
+         << "uavs.min_altitude_m .. max_altitude_m (" << c.min_altitude_m << " .. " << c.max_altitude_m
+         << " m), uavs.building_clearance_m " << c.building_clearance_m << " m clear of buildings and uavs.min_separation_m "
+         << c.min_separation_m << " m from the UAVs placed before it; expected a start sphere with room for "
+         << c.count << " UAVs (a larger start_radius_m, a smaller min_separation_m or building_clearance_m)";
+      throw InputError(os.str());
+    }
   }
   return out;
 }
@@ -176,7 +186,7 @@ RunResult simulate_run(const Scenario& s, const World& world, const NetworkUnder
   std::mt19937_64 target_rng(mix_seed(run_seed, 1));
   std::mt19937_64 start_rng(mix_seed(run_seed, 2));
   const std::uint64_t noise_seed = mix_seed(run_seed, 10 + static_cast<std::uint64_t>(config.network));
-  const std::vector<TargetSample> truth = target_random_walk(s.target, world, dt, slots, target_rng);
+  const std::vector<TargetSample> truth = target_random_walk(s.target, world, dt, slots, target_rng, s.source + ": target");
   const std::vector<Eigen::Vector3d> uav_starts = uav_start_positions(s, world, start_rng);
   // The cue (see TrackerSettings::cued_start): one draw per run, the same for every network.
   tracking::StateMatrix cue_P = tracking::StateMatrix::Zero();

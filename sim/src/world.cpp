@@ -134,7 +134,7 @@ void check_target_start(const TargetSettings& s, const std::vector<Building>& bu
 }
 
 std::vector<TargetSample> target_random_walk(const TargetSettings& s, const World& world, double slot_s, int slots,
-                                             std::mt19937_64& rng) {
+                                             std::mt19937_64& rng, const std::string& where) {
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(-std::numbers::pi, std::numbers::pi);
   std::vector<TargetSample> out(static_cast<std::size_t>(slots));
@@ -148,7 +148,7 @@ std::vector<TargetSample> target_random_walk(const TargetSettings& s, const Worl
   const Steering st = make_steering(s, world, slot_s);
   int circle_side = 0;  // the side whose limit-turn circle is free from the current state
   double heading = viable_start_heading(st, drawn_heading, circle_side);
-  if (std::isnan(heading)) throw_no_room(st, "target");
+  if (std::isnan(heading)) throw_no_room(st, where);
   // The look-ahead, in steps along an arc (at least one).
   const int arc_steps = std::max(1, static_cast<int>(std::ceil(s.look_ahead_m / step - 1e-9)));
   constexpr int kRates = 8;  // candidate turns: max_turn * j / kRates, j = -kRates .. kRates, and the wander

@@ -245,6 +245,9 @@ struct SignalSettings {
 };
 
 struct Scenario {
+  /// What the scenario was read from (the file name, set by load_scenario / scenario_from_json), named
+  /// by the errors found at run time (a UAV start set that cannot be placed). Not a scenario key.
+  std::string source = "the built-in default scenario";
   std::string description = "Default scenario: an open district of 8 blocks and a square, a drone at 10 m in the streets, 6 UAV radars, 6 fixed radars, 1 terrestrial radar";
   Sensing sensing = Sensing::kRanging;  ///< of the UAVs and the fixed radars
   Fidelity fidelity = Fidelity::kMeasurement;  ///< key "mode"; `--mode` overrides it

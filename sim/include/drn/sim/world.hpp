@@ -52,9 +52,10 @@ struct TargetSample {
 /// sample k (settings.sample_velocity "tangent"; "next_step": the velocity of the step over
 /// [t_k, t_k+1], the previous convention). The path is the same either way. Deterministic for the
 /// generator's state. Throws
-/// drn::InputError if no heading at the start has a free turning circle (see check_target_start).
+/// drn::InputError naming `where` (e.g. "scenarios/x.json: target") if no heading at the start has a
+/// free turning circle (see check_target_start).
 std::vector<TargetSample> target_random_walk(const TargetSettings& settings, const World& world, double slot_s,
-                                             int slots, std::mt19937_64& rng);
+                                             int slots, std::mt19937_64& rng, const std::string& where = "target");
 
 /// Throws drn::InputError naming `where` if no heading at settings.start_m leaves the target a free
 /// circle of turning at its rate limit (radius step / (2 sin(max_turn / 2)), step = speed * slot_s):
