@@ -11,6 +11,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -198,6 +199,23 @@ constexpr int kMaxSlots = 100000;
 constexpr int kMaxPlannerDirections = 10000;
 // Speeds: nothing in these scenes moves faster than sound (343 m/s); small UAVs fly below 50 m/s.
 constexpr double kMaxSpeedMps = 343.0;
+// time.slot_s: a slot is one radar frame per node and one waypoint per UAV. Below 1 ms no FMCW frame
+// here fits in it (the built-in signal radar's chirp train lasts 32 ms), and the target's steering
+// marches its look-ahead in steps of speed_mps * slot_s (20 m at 1.5 m/s: 1.3e7 steps per candidate
+// turn at 1 us: 0.9 s per slot, measured, against 2-5 ms at 1 ms and at 1 s). Above a minute the one-slot plans and the
+// tracker's motion model no longer describe a drone that turns within seconds: at 60 s the default
+// dynamic network (hovering target, lost_after_s raised to match) already tracks nothing (coverage 0),
+// and at 1e300 s every RMSE is NaN with exit code 0; a moving target is refused earlier by its turning
+// circle (slot 60 s: radius 45 m at the default speed and turn rate).
+constexpr double kMinSlotS = 1e-3, kMaxSlotS = 60.0;
+// target.bounds_*: the target's area within +-100 km of the origin on both axes, the bound of
+// noise.max_range_m (no radar here reaches farther). The scene plot draws a 50 m grid over the area:
+// at +-1e6 m 40000 lines (4.7 s for one plot), at +-1e300 m the grid step 50 m is below the
+// coordinates' resolution and the drawing loop never ends.
+constexpr double kMaxAreaCoordinateM = 1e5;
+// planner.refine_max_evaluations: each trial of the pattern search is one criterion evaluation per
+// UAV per slot, the cost of one candidate direction: bounded as the directions are.
+constexpr int kMaxRefineEvaluations = kMaxPlannerDirections;
 
 void require(bool ok, const std::string& source, const std::string& key, double value, const char* expected) {
   if (!ok) {
@@ -395,7 +413,9 @@ Scenario load_scenario(const std::string& path) {
 }
 
 void validate(const Scenario& s, const std::string& src) {
-  require(s.time.slot_s > 0.0, src, "time.slot_s", s.time.slot_s, "> 0");
+  require(s.time.slot_s >= kMinSlotS && s.time.slot_s <= kMaxSlotS, src, "time.slot_s", s.time.slot_s,
+          "in [0.001, 60] s (a slot holds one radar frame and one waypoint: no FMCW frame here is shorter than "
+          "1 ms, and over a minute a one-slot plan no longer follows a drone that turns within seconds)");
   require(s.time.slots >= 2 && s.time.slots <= kMaxSlots, src, "time.slots", s.time.slots,
           "in 2..100000 (one trace record per slot; 1e5 slots of 1 s are 28 h, beyond any UAV endurance)");
   require(s.time.warmup_s >= 0.0 && s.time.warmup_s < s.time.slot_s * s.time.slots, src, "time.warmup_s",
@@ -413,6 +433,11 @@ void validate(const Scenario& s, const std::string& src) {
   require(s.target.rcs_m2 > 0.0 && s.target.rcs_m2 <= 1e4, src, "target.rcs_m2", s.target.rcs_m2,
           "in (0, 1e4] (1e4 m^2 is a large ship; a flying target is far below)");
   for (int a = 0; a < 2; ++a) {
+    for (const auto& [key, bound] : {std::pair<const char*, double>{"target.bounds_min_m", s.target.bounds_min_m[a]},
+                                     std::pair<const char*, double>{"target.bounds_max_m", s.target.bounds_max_m[a]}})
+      require(std::abs(bound) <= kMaxAreaCoordinateM, src, key, bound,
+              "within [-1e5, 1e5] m on both axes (100 km, the bound of noise.max_range_m: no radar here reaches "
+              "farther; the scene plot's 50 m grid over a larger area takes seconds, or never ends)");
     require(s.target.bounds_min_m[a] < s.target.bounds_max_m[a], src, "target.bounds_min_m", s.target.bounds_min_m[a],
             "< bounds_max_m");
     require(s.target.start_m[a] >= s.target.bounds_min_m[a] && s.target.start_m[a] <= s.target.bounds_max_m[a], src,
@@ -602,8 +627,10 @@ void validate(const Scenario& s, const std::string& src) {
           "planner.ring_directions", s.planner.ring_directions, "in 0..10000 (as sphere_directions)");
   require(s.planner.sphere_directions + s.planner.ring_directions >= 1, src, "planner.sphere_directions",
           s.planner.sphere_directions, "sphere_directions + ring_directions >= 1 (the planner needs a candidate direction)");
-  require(s.planner.refine_max_evaluations >= 0, src, "planner.refine_max_evaluations",
-          s.planner.refine_max_evaluations, ">= 0");
+  require(s.planner.refine_max_evaluations >= 0 && s.planner.refine_max_evaluations <= kMaxRefineEvaluations, src,
+          "planner.refine_max_evaluations", s.planner.refine_max_evaluations,
+          "in 0..10000 (each trial is one criterion evaluation per UAV per slot, as a candidate direction: bounded "
+          "as sphere_directions)");
 }
 
 json to_json(const Scenario& s) {
