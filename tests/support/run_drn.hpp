@@ -1,7 +1,7 @@
 #pragma once
 // Running the built `drn` executable from a test: one helper for every test of the command line.
 //
-//   #include "run_drn.hpp"                       // target: link drn_test_support
+//   #include "run_drn.hpp"    // CMake: drn_add_test(T ... LIBS drn_test_support), add_dependencies(T drn)
 //   using drn::test::run_drn;
 //   const auto r = run_drn({"info", "--radar", "configs/awr1843_drone.cfg"});
 //   ASSERT_EQ(r.exit_code, 0) << r.out;          // r.out: stdout and stderr, interleaved
@@ -11,13 +11,15 @@
 //   o.env = {{"XDG_CACHE_HOME", "/tmp/x"}};      //   set in drn's environment only
 //   o.timeout_s = 60;                            //   a hang ends with exit code 124 (as timeout(1))
 //   o.max_file_bytes = 100'000'000;              //   a runaway writer dies of SIGXFSZ (ulimit -f)
+//   o.working_dir = DRN_SOURCE_DIR;              //   drn's working directory
 //   const auto s = run_drn(drn::test::Args{"synth", "--out", path} + more_args, o);
 //
 // drn is started with fork + execve, not through a shell: every argument reaches drn as it is
 // (spaces, quotes, '$' and '*' included), so nothing needs quoting. It inherits the test's working
 // directory (the repository root under CTest, see drn_add_test) unless RunOptions::working_dir says
 // otherwise. The captured output is read from temporary files that are removed before returning, so
-// nothing is left in the test's own directories.
+// nothing is left in the test's own directories. Failure messages can print the arguments
+// (`<< args`, shell-quoted where needed) and the output (`<< r.out`).
 #include <cstdint>
 #include <filesystem>
 #include <initializer_list>
