@@ -150,9 +150,6 @@ void run_network_demo(const DemoOptions& o) {
               "(%s) every slot and the DSP chain measures\n",
               o.slots, o.runs, "160 samples x 255 loops x 3 TX x 4 RX");
   const sim::MonteCarloResult result = sim::run_monte_carlo(scenario, networks, mc);
-  // Writing into the staging directory and moving the files in: an interrupt waits for the end (a
-  // file created in the staging directory after its removal would be left behind).
-  const CriticalSection writing;
   const std::filesystem::path dir(o.out);
   nlohmann::json summary;
   summary["mode"] = "signal";
@@ -187,11 +184,8 @@ void run_range_law_study(const DemoOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const sim::RangeLawStudy s = sim::run_range_law_study(settings, ranges, rcs, 30.0, rcs_sweep, frames, o.seed);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  {
-    const CriticalSection writing;  // as in run_network_demo
-    sim::write_range_law_outputs(s, csv_file.string(), (csv_file.parent_path() / "signal_range_law").string());
-    outputs.commit();
-  }
+  sim::write_range_law_outputs(s, csv_file.string(), (csv_file.parent_path() / "signal_range_law").string());
+  outputs.commit();
   std::printf("%8s %8s %7s %12s %12s %8s %8s\n", "range_m", "rcs_m2", "Pd", "rms_err_m", "law_m", "ratio", "Pd_law");
   for (const auto* list : {&s.versus_range, &s.versus_rcs})
     for (const sim::RangeLawPoint& p : *list)
@@ -330,11 +324,8 @@ void run_modes_study(const DemoOptions& o) {
   out["median_ratio_bootstrap_95"] = {med_lo, med_hi};
   out["mean_ratio_bootstrap_95"] = {mean_lo, mean_hi};
   out["verdict_25_percent_band"] = {{"mean", mean_verdict}, {"median", median_verdict}};
-  {
-    const CriticalSection writing;  // as in run_network_demo
-    sim::write_text_file(modes_file, out.dump(2) + "\n");
-    outputs.commit();
-  }
+  sim::write_text_file(modes_file, out.dump(2) + "\n");
+  outputs.commit();
   std::printf("position RMSE: measurement %.3f +- %.3f m, signal %.3f +- %.3f m, ratio of means %.3f +- %.3f, "
               "paired bootstrap 95 %% [%.3f, %.3f] (vs the 25 %% band: %s); medians %.3f / %.3f m, ratio %.3f, "
               "bootstrap 95 %% [%.3f, %.3f] (%s); wrote %s/signal_modes.json\n",

@@ -83,9 +83,6 @@ void run_table1(const ReproduceOptions& o) {
   const std::string csv_file = outputs.file("table1.csv"), md_file = outputs.file("table1.md"),
                     json_file = outputs.file("table1_summary.json"), runs_file = outputs.file("table1_runs.csv");
   const sim::MonteCarloResult result = sim::run_monte_carlo(scenario, networks, mc_options(o));
-  // Writing into the staging directory and moving the files in: an interrupt waits for the end (a
-  // file created in the staging directory after its removal would be left behind).
-  const CriticalSection writing;
 
   std::ostringstream csv, md;
   csv << "sensing,network,rmse_position_m,rmse_velocity_mps\n";
@@ -191,7 +188,6 @@ void run_fig4(const ReproduceOptions& o) {
     sc.target.rcs_m2 = rcs;
     study("rcs_m2", rcs, sc, by_rcs);
   }
-  const CriticalSection writing;  // as in run_table1
   sim::write_text_file(csv_file, csv.str());
   sim::write_line_plot_png(count_png,
                            "Dynamic network: position RMSE vs number of UAVs (" + std::to_string(o.runs) + " runs)",

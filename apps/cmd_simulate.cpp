@@ -95,9 +95,6 @@ void run_simulate(const SimulateOptions& o) {
     }
   }
   const sim::MonteCarloResult result = sim::run_monte_carlo(scenario, networks, mc);
-  // Writing into the staging directory and moving the files in: an interrupt waits for the end (a
-  // file created in the staging directory after its removal would be left behind).
-  const CriticalSection writing;
 
   nlohmann::json summary;
   summary["scenario_file"] = o.scenario;

@@ -19,7 +19,9 @@
 //  - start_child(): a child drn (demo --capture) is started under the registry's lock; on interrupt
 //    the watcher passes the signal on and waits until the child has cleaned up and ended.
 // A thread that reaches the registry after the interrupt (registering, leaving a critical section,
-// reaping the child, or main() finishing) waits there for the watcher's _exit.
+// reaping the child, or main() finishing) waits there for the watcher's _exit. A critical section
+// holds only bounded work (creating a file or directory, renames): one around a computation would make
+// a hung command deaf to SIGTERM (timeout(1) could no longer stop it).
 //
 // The registry lives in the executable (interrupt.cpp). libdrn_cli_sim.so (demo, simulate, reproduce,
 // microdoppler) has its own copy of these inline functions but is handed the executable's registry
@@ -126,7 +128,8 @@ class InterruptRegistry {
     removed = 0;
     for (const auto& [key, path] : paths_) {
       // A thread may be creating a file in a staging directory while it is removed (ENOTEMPTY):
-      // retried a few times; nothing new is created there once the directory is gone.
+      // retried a few times. Once it is gone nothing is made there again: no file can be created in
+      // a missing directory, and the stage's directories are made in critical sections.
       for (int attempt = 0; attempt < 20; ++attempt) {
         std::error_code ec;
         const auto n = std::filesystem::remove_all(path, ec);
