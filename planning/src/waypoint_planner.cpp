@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -117,40 +118,67 @@ double target_reserve_shortfall(const Eigen::Vector3d& p, const Eigen::Vector3d&
 }
 
 // Escape score (tier 1): along a flee path from p with velocity v, accelerating at a towards the
-// velocity v_max e (e: straight away from the target t, or horizontally away at constant altitude,
-// whichever scores better), for long enough to reach full speed and more, the least of
-// |b_k - t| - V dt k (m): a bound on the distance to a target that closes at most V dt per slot,
-// whatever it does. It prefers being far and already moving away (where the braking reserve L3 would
-// prefer stopping: a target that keeps coming makes standing still the worst place to be). The path
-// keeps to the altitude band as a vehicle would (the vertical goal speed limited to what can still
-// be braked before the floor or ceiling, sharing the acceleration budget), and ignores buildings and
-// other UAVs; H1-H6 and L1-L2 are still enforced on the move itself.
+// velocity v_max e, for long enough to reach full speed and more, the least of |b_k - t| - V dt k
+// (m): a bound on the distance to a target that closes at most V dt per slot, whatever it does; the
+// best over the flee directions e. It prefers being far and already moving away (where the braking
+// reserve L3 would prefer stopping: a target that keeps coming makes standing still the worst place
+// to be). Directions e: straight away from the target t; horizontally away at constant altitude; and,
+// with obstacles, the horizontal directions 45, 90 and 135 degrees either side of that (sliding
+// along a wall or round a block's corner). The path keeps to the altitude band as a vehicle would
+// (the vertical goal speed limited to what can still be braked before the floor or ceiling, sharing
+// the acceleration budget), and it cannot pass through a building: a slot whose segment is not free
+// ends the path there (the vehicle stays at its last free point while the target keeps closing
+// V dt per slot). Without that, a UAV at the altitude floor with a wall behind it scored fleeing
+// straight through the wall, and the moves that could still get it out (along the wall) looked no
+// better than holding; it sat cornered inside d_safe. Other UAVs are ignored here; H1-H6 and L1-L2
+// are still enforced on the move itself.
 double flee_margin(const Eigen::Vector3d& p, const Eigen::Vector3d& v, const Eigen::Vector3d& t, double v_max, double a,
-                   double dt, double target_speed, double z_min, double z_max) {
+                   double dt, double target_speed, double z_min, double z_max, const PlanningEnvironment* environment) {
   const double dv = std::isfinite(a) ? a * dt : 2.0 * v_max;
   const int slots = 2 + static_cast<int>(std::ceil(2.0 * v_max / dv));
+  // Rotations of the horizontal away direction (rad): 0 only in open sky.
+  static constexpr double kTurns[] = {0.0, M_PI / 4, -M_PI / 4, M_PI / 2, -M_PI / 2, 3 * M_PI / 4, -3 * M_PI / 4};
+  const int n_modes = environment != nullptr ? 1 + static_cast<int>(std::size(kTurns)) : 2;
   double best = -kInf;
-  for (int mode = 0; mode < 2; ++mode) {
+  bool any_blocked = false;
+  for (int mode = 0; mode < n_modes; ++mode) {
+    // The turned directions only when a straight one met a building: in the open the score (and so
+    // every decision) is the old one, and the segment tests are paid only near walls.
+    if (mode >= 3 && !any_blocked) break;
     Eigen::Vector3d away = p - t;
-    if (mode == 1) away.z() = 0.0;
+    if (mode >= 1) {
+      away.z() = 0.0;
+      const double turn = kTurns[mode - 1];
+      const double cs = std::cos(turn), sn = std::sin(turn);
+      away = Eigen::Vector3d(cs * away.x() - sn * away.y(), sn * away.x() + cs * away.y(), 0.0);
+    }
     const double n = away.norm();
     if (!(n > 0.0)) continue;
     const Eigen::Vector3d goal0 = away * (v_max / n);
     Eigen::Vector3d b = p, u = v;
     double least = (b - t).norm();
+    bool blocked = false;
     for (int k = 1; k <= slots; ++k) {
-      Eigen::Vector3d goal = goal0;
-      if (std::isfinite(a)) {
-        goal.z() = std::clamp(goal.z(), -std::sqrt(2.0 * a * std::max(0.0, b.z() - z_min)),
-                              std::sqrt(2.0 * a * std::max(0.0, z_max - b.z())));
+      if (!blocked) {
+        Eigen::Vector3d goal = goal0;
+        if (std::isfinite(a)) {
+          goal.z() = std::clamp(goal.z(), -std::sqrt(2.0 * a * std::max(0.0, b.z() - z_min)),
+                                std::sqrt(2.0 * a * std::max(0.0, z_max - b.z())));
+        }
+        Eigen::Vector3d du = goal - u;
+        const double m = du.norm();
+        if (m > dv) du *= dv / m;
+        u += du;
+        const Eigen::Vector3d next = b + u * dt;
+        if (environment != nullptr && !environment->segment_is_free(b, next)) {
+          blocked = true;  // stays at b from here on
+        } else {
+          b = next;
+        }
       }
-      Eigen::Vector3d du = goal - u;
-      const double m = du.norm();
-      if (m > dv) du *= dv / m;
-      u += du;
-      b += u * dt;
       least = std::min(least, (b - t).norm() - target_speed * dt * k);
     }
+    any_blocked = any_blocked || blocked;
     best = std::max(best, least);
   }
   return std::isfinite(best) ? best : 0.0;
@@ -619,8 +647,10 @@ PlanResult WaypointPlanner::plan(const PlanningProblem& problem) const {
       const double score =
           tier == 0 ? value
           : tier == 1
-              ? flee_margin(p, (p - ctx.p0) / c.slot_s, ctx.target_m, c.max_speed_mps, c.max_acceleration_mps2,
-                            c.slot_s, ctx.target_speed_mps, c.min_altitude_m, c.max_altitude_m)
+              // Once a tier-0 point exists tier 1 cannot be chosen: skip its (segment-testing) score.
+              ? tiers[0].have ? 0.0
+                              : flee_margin(p, (p - ctx.p0) / c.slot_s, ctx.target_m, c.max_speed_mps, c.max_acceleration_mps2,
+                            c.slot_s, ctx.target_speed_mps, c.min_altitude_m, c.max_altitude_m, environment_)
               : -(1e6 * viol.braking_m + viol.braking_separation_m + viol.target_reserve_m);
       offer(tiers[tier], p, score, value, disp);
     } else {

@@ -11,17 +11,19 @@
 // asserted to be zero over 10 seeds x 300 slots x 6 UAVs per mode (36000 UAV-steps in all). H6 is
 // promised only while the target cannot corner a UAV: in this city (blocks up to 70 m, altitude
 // floor 15 m) a UAV at rest at the target reserve with a wall behind it and the floor below can be
-// cornered even by the random walk, so an H6 shortfall is allowed there only as a reported fallback
-// (kInfeasible), never silently; the count is printed. (Until the blind-plateau rule of 18 Dec these
-// 20 seeds happened to have none, 1 since. Seeds 101-130 of the same city, both modes, 108000
-// UAV-steps: the old rule 5 cornered steps, one H5 shortfall inside such a fallback and 9 steps with
-// the look-ahead lost; the new rule 8 cornered steps, 0 and 0.) The target-reserve escape (tier 1)
+// cornered even by the random walk, so an H6 shortfall must be a reported fallback (kInfeasible),
+// never silent. In these 20 seeds there is none since the escape tier's flee paths stop at buildings
+// (asserted; before, simultaneous seed 2 had 1 cornered step: its flee score ran through a block).
+// Seeds 101-130 of the same city, both modes, 108000 UAV-steps (the long variant of the seed-range
+// test below): 8 cornered steps before that change, 6 after (one UAV of simultaneous seed 130, parked
+// at the target reserve in front of a block, 8.7 m from its corner); H1-H5 and the look-ahead 0. The target-reserve escape (tier 1)
 // is allowed and counted. The premise behind the target reserve, that the predicted target moves at
 // most V dt per slot, is asserted on the test's own target. A last test lets the target chase the
 // nearest UAV (beyond the article): there H6 is lost more often, and it is asserted that it never is
 // silently and that H1-H5 still hold.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -235,6 +237,9 @@ void expect_clean(const std::string& name, const Tally& v) {
   EXPECT_EQ(v.unflagged, 0) << name << ": an H6 shortfall not reported kInfeasible";
   EXPECT_EQ(v.infeasible_status, v.safety) << name << ": a fallback for anything but a cornered UAV";
   EXPECT_EQ(v.look_ahead_lost, 0) << name;
+  // H6 too, in these 20 seeds: the one cornered step of simultaneous seed 2 (the escape tier fleeing
+  // into a block) is gone since the flee paths stop at buildings.
+  EXPECT_EQ(v.safety, 0) << name << ": cornered (H6)";
 }
 
 TEST(PlannerConstraints, SimultaneousNetworkKeepsEveryConstraintInALongRandomisedRun) {
@@ -282,6 +287,64 @@ TEST(PlannerConstraints, TargetChasingTheNearestUavCanCornerOneButNeverSilently)
   }
   std::printf("chase: %d UAV-steps, %d inside d_safe (all flagged), worst shortfall %.2f m\n", all.steps, all.safety,
               all.worst_safety_shortfall_m);
+}
+
+// Cornered count over a range of seeds of the same city, both modes: every step is checked as in the
+// tests above; the counts (H6 shortfalls = cornered steps, look-ahead lost, H1-H5) are printed per
+// seed. Seeds 101-130 (108000 UAV-steps) are the long variant, run with DRN_PLANNER_LONG_SEEDS=1
+// (several minutes on a loaded machine); the suite runs seeds 101-106.
+Tally run_seed_range(std::uint64_t first, std::uint64_t last) {
+  Tally all;
+  for (NetworkPlanMode mode : {NetworkPlanMode::kSimultaneous, NetworkPlanMode::kSequential}) {
+    for (std::uint64_t seed = first; seed <= last; ++seed) {
+      const Tally v = run_city({seed, mode, 300});
+      const std::string name = std::string(to_string(mode)) + " seed " + std::to_string(seed);
+      if (v.safety > 0 || v.violations() > 0 || v.look_ahead_lost > 0) report(name, v);
+      all.steps += v.steps;
+      all.safety += v.safety;
+      all.unflagged += v.unflagged;
+      all.look_ahead_lost += v.look_ahead_lost;
+      all.infeasible_status += v.infeasible_status;
+      all.escapes += v.escapes;
+      all.speed += v.speed;
+      all.accel += v.accel;
+      all.altitude += v.altitude;
+      all.separation += v.separation;
+      all.separation_in_flight += v.separation_in_flight;
+      all.building += v.building;
+      all.non_finite += v.non_finite;
+      all.worst_safety_shortfall_m = std::max(all.worst_safety_shortfall_m, v.worst_safety_shortfall_m);
+    }
+  }
+  std::printf("seeds %d-%d, both modes: %d UAV-steps, cornered (inside d_safe) %d, worst %.3f m, look-ahead lost %d, "
+              "H1-H5 %d, infeasible %d, target-reserve escapes %d\n",
+              static_cast<int>(first), static_cast<int>(last), all.steps, all.safety, all.worst_safety_shortfall_m,
+              all.look_ahead_lost, all.violations() - all.safety, all.infeasible_status, all.escapes);
+  return all;
+}
+
+TEST(PlannerConstraints, EscapeAlongAWallInsteadOfIntoIt) {
+  // Sequential seed 129: with flee paths that ignored buildings (tier 1 scored fleeing through a
+  // block), a UAV was cornered for 2 steps (closest 49.63 m from the target); with flee paths that
+  // stop at buildings it gets out. Fails on the old escape score, passes on the new.
+  const Tally v = run_city({129, NetworkPlanMode::kSequential, 300});
+  expect_clean("sequential seed 129", v);
+}
+
+TEST(PlannerConstraints, OtherSeedsOfTheCityCountCorneredSteps) {
+  // Seeds 101-130, both modes (108000 UAV-steps, about 1-3 min): only with DRN_PLANNER_LONG_SEEDS=1.
+  // The suite runs 121-130 (36000 UAV-steps). Asserted: H1-H5 = 0, the look-ahead never lost, every
+  // H6 shortfall a reported fallback, and no more cornered steps than measured when the flee paths
+  // learned about buildings (101-130: 6, all simultaneous seed 130, a UAV parked by tier 0 at the
+  // target reserve against the face of a block towards the target, 8.7 m from its corner, so no
+  // one-slot escape outruns the bound V dt per slot; before: 8). A regression bound, not a promise.
+  const bool long_run = std::getenv("DRN_PLANNER_LONG_SEEDS") != nullptr;
+  const Tally all = run_seed_range(long_run ? 101 : 121, 130);
+  EXPECT_EQ(all.violations() - all.safety, 0) << "H1-H5";
+  EXPECT_EQ(all.look_ahead_lost, 0);
+  EXPECT_EQ(all.unflagged, 0);
+  EXPECT_EQ(all.infeasible_status, all.safety);
+  EXPECT_LE(all.safety, 6) << "cornered steps";
 }
 
 }  // namespace

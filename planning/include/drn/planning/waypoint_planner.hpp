@@ -57,9 +57,10 @@
 // floor); then the escape tier below runs away while H1-H6 still hold for n + 1 more slots. So
 // H1-H5 are guaranteed for every UAV of a network that starts meeting L1-L2 and plans with the same
 // rule from exact poses; H6 is guaranteed while the target cannot corner a UAV (measured in
-// tests/planning/test_planner_constraints.cpp: 1 of 36000 UAV-steps around a random-walk target in a
-// city of blocks up to 70 m breaks it, reported kInfeasible; a target chasing the nearest UAV
-// corners one more often, always reported kInfeasible);
+// tests/planning/test_planner_constraints.cpp: 0 of 36000 UAV-steps around a random-walk target in a
+// city of blocks up to 70 m, 6 of 108000 on 30 other seeds (one UAV parked by tier 0 at the target
+// reserve in front of a block, too far from its corner to get round it), reported kInfeasible; a
+// target chasing the nearest UAV corners one more often, always reported kInfeasible);
 // with kReachableSet neighbours nothing is guaranteed about them (see the fallback).
 //
 // Solver (deterministic; no allocation per call once a thread has planned for a network that large):
@@ -76,8 +77,11 @@
 //      0 = H1-H6 and L1-L3: the most informative point, refined;
 //      1 = H1-H6 and L1-L2 (target reserve lost: escape): the best flee margin, the least distance
 //          to the target, less V dt per slot, along a flee path from the candidate (accelerating
-//          away from the target, in 3-D or horizontally, within the altitude band; buildings and
-//          other UAVs not modelled there); a stopped UAV near a target that keeps coming must run;
+//          away from the target, in 3-D or horizontally, within the altitude band; a path stops
+//          at the first building it meets, and when one of those two does, horizontal directions
+//          turned 45, 90, 135 degrees either side are tried too, so a UAV against a wall slides
+//          along it instead of scoring a flight through it; other UAVs not modelled there); a
+//          stopped UAV near a target that keeps coming must run;
 //      2 = H1-H6 only (the look-ahead was already broken, e.g. an infeasible start, or a
 //          kReachableSet neighbour): least L1 shortfall first, then least L2 + L3, then least motion;
 //      otherwise the fallback below.
