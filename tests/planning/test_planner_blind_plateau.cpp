@@ -64,7 +64,9 @@ void expect_hard_constraints(const PlannerConfig& c, const PlanningEnvironment* 
   EXPECT_LE((v - v_from).norm(), c.max_acceleration_mps2 * c.slot_s) << "H2, slot " << slot;
   EXPECT_GE(to.z(), c.min_altitude_m) << "H3, slot " << slot;
   EXPECT_LE(to.z(), c.max_altitude_m) << "H3, slot " << slot;
-  if (world != nullptr) EXPECT_TRUE(world->segment_is_free(from, to)) << "H4, slot " << slot;
+  if (world != nullptr) {
+    EXPECT_TRUE(world->segment_is_free(from, to)) << "H4, slot " << slot;
+  }
   EXPECT_GE((to - target).norm(), c.target_safety_distance_m) << "H6, slot " << slot;
 }
 
@@ -133,8 +135,9 @@ TEST(PlannerBlindPlateau, UavBehindABuildingMovesTowardsTheTargetInsteadOfHoldin
     for (double dy = -2; dy <= 2; dy += 0.25)
       for (double dz = -2; dz <= 0; dz += 0.25) {
         const Eigen::Vector3d d(dx, dy, dz);
-        if (d.norm() <= c.max_acceleration_mps2 * c.slot_s * c.slot_s)
+        if (d.norm() <= c.max_acceleration_mps2 * c.slot_s * c.slot_s) {
           ASSERT_FALSE(world.line_of_sight(start + d, target)) << "not the blind case at " << d.transpose();
+        }
       }
 
   std::vector<PlannedRadar> others(1);
