@@ -162,7 +162,9 @@ RgbImage draw_panel(const Scenario& sc, const RunResult& run, int size) {
         box(img, p - Point{4, 4}, p + Point{4, 4}, kBlack, k == 0);
       }
       const Point last = T(run.trace.back().node_position_m[i]);
-      text(img, "U" + std::to_string(i + 1), last + Point{6, -6}, kBlack);
+      char label[24];  // (snprintf, not "U" + std::to_string: GCC 12 -Wrestrict false positive, bug 105651)
+      std::snprintf(label, sizeof label, "U%zu", i + 1);
+      text(img, label, last + Point{6, -6}, kBlack);
     }
   } else {
     for (std::size_t i = 0; i < n_nodes; ++i) {
