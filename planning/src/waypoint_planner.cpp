@@ -144,7 +144,7 @@ double flee_margin(const Eigen::Vector3d& p, const Eigen::Vector3d& v, const Eig
   for (int mode = 0; mode < n_modes; ++mode) {
     // The turned directions only when a straight one met a building: in the open the score (and so
     // every decision) is the old one, and the segment tests are paid only near walls.
-    if (mode >= 3 && !any_blocked) break;
+    if (mode >= 2 && !any_blocked) break;  // modes 0 and 1 are the two straight directions
     Eigen::Vector3d away = p - t;
     if (mode >= 1) {
       away.z() = 0.0;
