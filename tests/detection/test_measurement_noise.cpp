@@ -92,7 +92,9 @@ TEST(InterpolatorVarianceMonteCarlo, MatchesTheEstimatorDownToNineDb) {
                   rho_db, delta, mc.var_bins2, v, mc.var_bins2 / v, v1, mc.var_bins2 / v1);
       const double tol = 4.0 * std::sqrt(2.0 / trials) + 0.15;
       EXPECT_NEAR(mc.var_bins2 / v, 1.0, tol) << "rho " << rho_db << " dB, delta " << delta;
-      if (rho_db == 9.0) EXPECT_GT(mc.var_bins2 / v1, 1.0 + tol) << "the first-order model is not enough at 9 dB";
+      if (rho_db == 9.0) {
+        EXPECT_GT(mc.var_bins2 / v1, 1.0 + tol) << "the first-order model is not enough at 9 dB";
+      }
     }
   }
 }

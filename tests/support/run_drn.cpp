@@ -120,9 +120,15 @@ DrnRun run_drn(const Args& args, const RunOptions& options) {
   }
 
   int status = 0;
+  // Whether drn was reaped: a waitpid failure other than EINTR must not read as exit code 0.
+  bool reaped = false;
+  int wait_errno = 0;
   if (options.timeout_s <= 0) {
-    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    pid_t done;
+    while ((done = ::waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
     }
+    reaped = done == pid;
+    if (!reaped) wait_errno = errno;
   } else {
     // Polled: a test process has no spare signal or thread to wait with, and 10 ms is nothing next
     // to a drn run.
@@ -131,7 +137,14 @@ DrnRun run_drn(const Args& args, const RunOptions& options) {
     auto kill_at = clock::time_point::max();
     while (true) {
       const pid_t done = ::waitpid(pid, &status, WNOHANG);
-      if (done == pid || (done < 0 && errno != EINTR)) break;
+      if (done == pid) {
+        reaped = true;
+        break;
+      }
+      if (done < 0 && errno != EINTR) {
+        wait_errno = errno;
+        break;
+      }
       const auto now = clock::now();
       if (!result.timed_out && now >= deadline) {
         result.timed_out = true;
@@ -144,8 +157,9 @@ DrnRun run_drn(const Args& args, const RunOptions& options) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   }
-  result.exit_code = result.timed_out ? 124 : status_to_exit_code(status);
+  result.exit_code = !reaped ? -1 : result.timed_out ? 124 : status_to_exit_code(status);
   result.out = out.read();
+  if (!reaped) result.out += std::string("\nrun_drn: waitpid failed: ") + std::strerror(wait_errno) + "\n";
   if (!options.merge_stderr) result.err = err.read();
   return result;
 }
