@@ -77,8 +77,10 @@ void run_convert(const ConvertOptions& o) {
   if (o.packets) {
     // The reassembled ADC stream goes beside the output (same file system, removed at the end).
     reassembled.path = out_path.string() + ".reassembled.bin";
-    reassembled_files[0].set(reassembled.path);
-    reassembled_files[1].set(reassembled.path.string() + ".partial");
+    // ".partial" first (removal runs in registration order): a rename to the final name that lands
+    // after it was removed fails (ENOENT) instead of leaving a finished stream behind.
+    reassembled_files[0].set(reassembled.path.string() + ".partial");
+    reassembled_files[1].set(reassembled.path);
     Dca1000PacketOptions popt;
     popt.payload_bytes = o.packet_bytes;
     popt.zero_fill_lost_packets = o.zero_fill_lost;
