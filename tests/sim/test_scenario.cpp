@@ -12,6 +12,7 @@
 
 #include "drn/data/errors.hpp"
 #include "drn/sim/scenario.hpp"
+#include "scenario_rows.hpp"
 
 namespace drn::sim {
 namespace {
@@ -43,14 +44,7 @@ TEST(Scenario, ArticleParametersAreTheDefaults) {
   EXPECT_EQ(s.single_radar.sensing, Sensing::kFull);
 }
 
-std::string error_of(const nlohmann::json& j) {
-  try {
-    scenario_from_json(j, "test.json");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const nlohmann::json& j) { return test::scenario_load_error(j, "test.json"); }
 
 TEST(Scenario, BadInputNamesKeyAndValue) {
   nlohmann::json j = to_json(Scenario{});
@@ -149,11 +143,7 @@ TEST(Scenario, BadInputTableNamesFileKeyAndValue) {
   const auto set = [](const char* pointer, json value) -> Edit {
     return [=](json& j) { j[json::json_pointer(pointer)] = value; };
   };
-  struct Row {
-    const char* what;
-    Edit edit;
-    std::vector<std::string> said;  // substrings the message must hold (besides the file name)
-  };
+  using Row = test::RefusedRow;
   const double inf = std::numeric_limits<double>::infinity();
   const std::vector<Row> rows = {
       // (1) integers that int cannot hold (they used to wrap: 2^32 + 6 read as 6).
@@ -218,17 +208,7 @@ TEST(Scenario, BadInputTableNamesFileKeyAndValue) {
       {"noise.max_range_m 1e-9", set("/noise/max_range_m", 1e-9), {"noise.max_range_m", "1e-09", "[1, 1e5]"}},
       {"tracker.lost_after_s 1e-300", set("/tracker/lost_after_s", 1e-300), {"tracker.lost_after_s", "1e-300", "slot_s"}},
   };
-  for (const Row& row : rows) {
-    json j = to_json(Scenario{});
-    row.edit(j);
-    const std::string e = error_of(j);
-    if (e.empty()) {
-      ADD_FAILURE() << row.what << ": accepted";
-      continue;
-    }
-    EXPECT_NE(e.find("test.json"), std::string::npos) << row.what << ": " << e;
-    for (const std::string& part : row.said) EXPECT_NE(e.find(part), std::string::npos) << row.what << ": " << e;
-  }
+  test::expect_rows_refused(rows, "test.json");
   // The limits themselves are accepted (the bounds are inclusive where stated).
   json j = to_json(Scenario{});
   j["time"]["slots"] = 100000;

@@ -15,6 +15,7 @@
 #include "drn/data/errors.hpp"
 #include "drn/sim/monte_carlo.hpp"
 #include "drn/sim/scenario.hpp"
+#include "scenario_rows.hpp"
 
 namespace drn::sim {
 namespace {
@@ -23,14 +24,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using Edit = std::function<void(json&)>;
 
-std::string load_error(const json& j) {
-  try {
-    scenario_from_json(j, "bounds.json");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string load_error(const json& j) { return test::scenario_load_error(j, "bounds.json"); }
 
 // A target that does not move: large slots are then not refused by its turning circle first.
 void hover(json& j, double slot_s) {
@@ -40,11 +34,7 @@ void hover(json& j, double slot_s) {
 }
 
 TEST(ScenarioBounds, UnboundedKeysAreRefusedWithTheReason) {
-  struct Row {
-    const char* what;
-    Edit edit;
-    std::vector<std::string> said;  // besides the file name
-  };
+  using Row = test::RefusedRow;
   const std::vector<Row> rows = {
       // 0.9 s per slot of target steering alone (1.3e7 look-ahead steps per candidate turn).
       {"time.slot_s 1 us", [](json& j) { j["time"]["slot_s"] = 1e-6; }, {"time.slot_s", "1e-06", "[0.001, 60]"}},
@@ -69,17 +59,7 @@ TEST(ScenarioBounds, UnboundedKeysAreRefusedWithTheReason) {
       {"planner.refine_max_evaluations 2^31-1", [](json& j) { j["planner"]["refine_max_evaluations"] = 2147483647; },
        {"planner.refine_max_evaluations", "2147483647", "candidate direction"}},
   };
-  for (const Row& row : rows) {
-    json j = to_json(Scenario{});
-    row.edit(j);
-    const std::string e = load_error(j);
-    if (e.empty()) {
-      ADD_FAILURE() << row.what << ": accepted";
-      continue;
-    }
-    EXPECT_NE(e.find("bounds.json"), std::string::npos) << row.what << ": " << e;
-    for (const std::string& part : row.said) EXPECT_NE(e.find(part), std::string::npos) << row.what << ": " << e;
-  }
+  test::expect_rows_refused(rows, "bounds.json");
 }
 
 TEST(ScenarioBounds, TheLimitsThemselvesAreAccepted) {
