@@ -9,7 +9,8 @@
 // (WIFSIGNALED, no message) and left the .partial capture or the staging directory behind.
 //
 // The jobs are started here with fork/execv rather than with tests/support's run_drn(), which runs a
-// command to its end and has no way to signal it half way (a minimal local helper, Job, below).
+// command to its end and has no way to signal it half way (a minimal local helper, Job, below); the
+// executable's path, the test directories and file reading are tests/support's.
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -25,22 +26,19 @@
 #include <fstream>
 #include <functional>
 #include <map>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "run_drn.hpp"
+#include "test_files.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-std::string read_file(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using drn::test::read_file;
 
 void write_file(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());
@@ -77,7 +75,7 @@ class Job {
     // DRN_TEST_EXECUTABLE: another build's drn (to show that these tests fail on a build without
     // apps/interrupt.hpp); by default this build tree's.
     const char* other = std::getenv("DRN_TEST_EXECUTABLE");
-    const std::string exe = other != nullptr && *other != '\0' ? other : std::string(DRN_BINARY_DIR) + "/apps/drn";
+    const std::string exe = other != nullptr && *other != '\0' ? other : drn::test::drn_executable();
     std::vector<std::string> words{exe};
     words.insert(words.end(), args.begin(), args.end());
     pid_ = ::fork();
@@ -164,8 +162,7 @@ bool staging_dir_in(const fs::path& dir) {
 class Interrupt : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(DRN_BINARY_DIR) / "test_interrupt" / ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    fs::remove_all(dir_);
+    dir_ = drn::test::fresh_test_dir("test_interrupt");
     fs::create_directories(dir_ / "out");
   }
   fs::path out() const { return dir_ / "out"; }
